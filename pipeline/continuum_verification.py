@@ -41,9 +41,12 @@ H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
 H_GATE = 1.0  # mm, 2D mesh of hole_kt_factors (the study's level 1)
 H_SOLID = 2.5  # mm, 3D maximum edge
 PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
-# Triangle re-meshes every level, so a converged value still moves by ~1e-5..1e-4 relative: changes
-# below this count as converged (GCI 0), not as a sign change of a divergent sequence
-REMESH_NOISE = 1e-4
+# Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
+# stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
+# nested refinements of one mesh), with either sign. Changes below this count as converged, with a
+# GCI bound of 3x the last change, rather than as a sign change of a divergent sequence; hole peaks
+# move by 1-3 % per level and stay classified by their trend.
+REMESH_NOISE = 1e-3
 SURFACE_INSET = 1e-3  # mm: stations are probed this far inside the surface
 GATE_ROLES = ("pin", "loop")
 
@@ -144,6 +147,19 @@ def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> floa
     return float(von_mises_3d(result.stress_at(points).mean(axis=1)[:, None])[0])
 
 
+def frame_station_stresses(design, model, frame_result, stations) -> dict:
+    """(x, fibre) -> continuum_stations.frame_stress, each fibre with its section's other fibre."""
+    by_x = {}
+    for s in stations:
+        by_x.setdefault(s.x, {})[s.fibre] = s
+    out = {}
+    for x, pair in by_x.items():
+        for fibre, s in pair.items():
+            partner = pair.get("bottom" if fibre == "top" else "top")
+            out[(x, fibre)] = st.frame_stress(design, model, frame_result, s, partner)
+    return out
+
+
 def _percent(a, b):
     return None if b is None or a is None or b == 0 else 100.0 * (a - b) / b
 
@@ -169,21 +185,26 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             reactions[part]["3D"] = res3.reactions
         # the scale of each station: its larger fibre stress (a fibre near the neutral axis has
         # almost no stress, and a percentage of it says nothing)
-        frame = {(s.x, s.fibre): st.frame_stress(config.design, result.model, frame_result, s) for s in stations}
+        frame = frame_station_stresses(config.design, result.model, frame_result, stations)
         for s in stations:
             key = f"{s.part} {s.label} {s.fibre}"
             q = study[key]
             f = frame[(s.x, s.fibre)]
-            scale = max(frame[(s.x, fib)]["von_mises"] for fib in ("top", "bottom"))
+            beam = f["von_mises_tapered"]
+            scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
             v2, v3 = q.values[-1], solid_vals.get(key)
             station_rows.append({
                 "part": part, "station": s.label, "x_mm": s.x, "fibre": s.fibre, "y_mm": s.y,
+                "face_slope": s.slope, "load_distance_depths": s.load_distance / s.depth,
+                "solid_comparable": s.solid_comparable,
                 "frame_element": f["element"], "frame_sigma": f["sigma"], "frame_von_mises": f["von_mises"],
+                "frame_tapered_von_mises": beam,
                 "frame_stepped_von_mises": f["von_mises_stepped"], "plane_von_mises": v2, "solid_von_mises": v3,
-                "plane_diff_pct": _percent(v2, f["von_mises"]), "solid_diff_pct": _percent(v3, f["von_mises"]),
+                "plane_diff_pct": _percent(v2, beam), "solid_diff_pct": _percent(v3, beam),
                 "station_scale": scale,
-                "plane_diff_pct_of_scale": 100.0 * (v2 - f["von_mises"]) / scale,
-                "solid_diff_pct_of_scale": None if v3 is None else 100.0 * (v3 - f["von_mises"]) / scale,
+                "plane_diff_pct_of_scale": 100.0 * (v2 - beam) / scale,
+                "solid_diff_pct_of_scale": None if v3 is None else 100.0 * (v3 - beam) / scale,
+                "plane_diff_pct_of_scale_untapered": 100.0 * (v2 - f["von_mises"]) / scale,
                 "gci_pct": None if q.gci_fine is None else 100.0 * q.gci_fine, "convergence": q.label,
             })
         for h, p in _loaded_holes(geometry, loads[part]):
@@ -291,14 +312,19 @@ def summary(data: dict) -> dict:
 
 def markdown_tables(data: dict) -> str:
     """Station and hole tables (Markdown) for the report."""
-    lines = ["| part | station | x (mm) | fibre | frame (MPa) | 2D (MPa) | 3D (MPa) | 2D diff % | 3D diff % "
-             "| 2D diff % of station max | 3D diff % of station max | 2D GCI % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| part | station | x (mm) | fibre | face slope | distance to loads (depths) | frame, flexure (MPa) "
+             "| frame, tapered (MPa) | 2D (MPa) | 3D (MPa) | 2D diff % | 3D diff % | 2D diff % of station max "
+             "| 3D diff % of station max | 2D GCI % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    def lag(row):  # a 3D value within shear-lag distance of a fork or tongue is not beam theory's
+        return " (shear lag)" if row["solid_von_mises"] is not None and not row["solid_comparable"] else ""
+
     for r in data["stations"]:
-        lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | {r['frame_von_mises']:.4g} | "
+        lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | {r['face_slope']:.3f} | "
+                     f"{r['load_distance_depths']:.2f} | {r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | "
                      f"{r['plane_von_mises']:.4g} | {_fmt(r['solid_von_mises'])} | {_fmt(r['plane_diff_pct'], 3)} | "
-                     f"{_fmt(r['solid_diff_pct'], 3)} | {_fmt(r['plane_diff_pct_of_scale'], 3)} | "
-                     f"{_fmt(r['solid_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) |")
+                     f"{_fmt(r['solid_diff_pct'], 3)}{lag(r)} | {_fmt(r['plane_diff_pct_of_scale'], 3)} | "
+                     f"{_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) |")
     lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
               "convergence | GCI % |", "|---|---|---|---|---|---|---|---|---|---|"]
     for r in data["holes"]:

@@ -52,19 +52,61 @@ def test_plane_model_supports_carry_nothing_and_holes_concentrate(state):
             assert peak / cv.nominal_stress(hole, p.magnitude, geometry.thickness) > 1.0, (part, hole.name)
 
 
-def test_plane_model_matches_beam_theory_mid_bone(state):
-    """Away from load introduction and section changes (50 % station), 2D = beam theory."""
+def test_stations_keep_clear_of_loads_and_of_forks():
+    design = load_config().design
+    from cad import solids
+
+    for part in ("proximal", "intermediate", "distal"):
+        stations = st.stations(design, part)
+        assert stations, part
+        loads = [h.point[0] for h in solids.holes(design, part)] + ([design.linkage.HJ] if part == "distal" else [])
+        x0, x1 = st.full_width_run(design, part)
+        for s in stations:
+            assert x0 <= s.x <= x1
+            assert min(abs(s.x - x) for x in loads) >= st.SAINT_VENANT_DEPTHS * (s.depth - 1.0), (part, s)
+            if s.solid_comparable:  # a full width of bone on both sides, far from any slot
+                lag = st.SHEAR_LAG_WIDTHS * design.parts.width
+                for dx in (-lag, lag):
+                    (cut,) = solids.cross_sections(design, part, [s.x + 0.999 * dx])
+                    spans = [r.outer[:, 1].max() - r.outer[:, 1].min() for r in cut.regions]
+                    assert max(spans) >= design.parts.width - 1e-6, (part, s, dx)
+    # the proximal bone (40 mm, 12 deep) has a stretch comparable in 3D; the distal is stubby
+    assert all(s.solid_comparable for s in st.stations(design, "proximal"))
+    assert len({s.x for s in st.stations(design, "proximal")}) == 3
+    assert len({s.x for s in st.stations(design, "distal")}) == 1
+
+
+def test_plane_model_matches_beam_theory_at_every_station(state):
+    """Acceptance: 2D von Mises within 10 % (of the station's larger fibre stress) of the frame's
+    beam stress, with the tapered-beam term on the distal's inclined palmar face."""
     config, result, frame_result, loads = state
     material = cv._material(config)
-    for part in ("proximal", "intermediate"):
-        stations = [s for s in st.stations(config.design, part) if s.label == "50 %"]
+    for part in ("proximal", "intermediate", "distal"):
+        stations = st.stations(config.design, part)
         geometry = plane.plane_geometry(config.design, part)
         res = plane.solve_part(config.design, geometry, loads[part], material, cv.H_GATE)
-        frame = [st.frame_stress(config.design, result.model, frame_result, s)["von_mises"] for s in stations]
-        scale = max(frame)
-        for s, f in zip(stations, frame):
+        frame = cv.frame_station_stresses(config.design, result.model, frame_result, stations)
+        for s in stations:
+            scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
             v = float(res.von_mises_at(cv._probe(s, 2))[0])
-            assert abs(v - f) / scale < 0.05, (part, s.fibre, v, f)
+            assert abs(v - frame[(s.x, s.fibre)]["von_mises_tapered"]) / scale < 0.10, (part, s, v)
+            if s.slope == 0.0 and part != "distal":
+                assert frame[(s.x, s.fibre)]["von_mises_tapered"] == frame[(s.x, s.fibre)]["von_mises"]
+    # on the distal the flexure formula alone is 11 % off at the inclined face; the wedge term fixes it
+    (top,) = [s for s in st.stations(config.design, "distal") if s.fibre == "top"]
+    assert top.slope == pytest.approx(0.1, abs=0.005)
+    f = cv.frame_station_stresses(config.design, result.model, frame_result, st.stations(config.design, "distal"))
+    assert f[(top.x, "top")]["von_mises_tapered"] < 0.97 * f[(top.x, "top")]["von_mises"]
+
+
+def test_plane_study_gci_of_every_station_is_below_one_percent(state):
+    config, _, _, loads = state
+    for part in ("distal", "intermediate"):
+        stations = st.stations(config.design, part)
+        study, _, _ = cv.plane_study(config, part, loads[part], stations, levels=3)
+        for s in stations:
+            q = study[f"{part} {s.label} {s.fibre}"]
+            assert q.gci_fine is not None and q.gci_fine < 0.01, (part, s, q.values, q.label)
 
 
 def test_solid_model_of_proximal_mid_bone_and_vtu(state, tmp_path):
@@ -77,6 +119,7 @@ def test_solid_model_of_proximal_mid_bone_and_vtu(state, tmp_path):
     frame = {(s.label, s.fibre): st.frame_stress(config.design, result.model, frame_result, s)["von_mises"]
              for s in stations}
     for s in stations:
+        assert s.solid_comparable
         scale = max(frame[(s.label, "top")], frame[(s.label, "bottom")])
         assert abs(values[f"proximal {s.label} {s.fibre}"] - frame[(s.label, s.fibre)]) / scale < 0.10, s
     path = cv.write_vtu(res, tmp_path / "proximal_3d.vtu")

@@ -197,7 +197,7 @@ def test_oscillation_with_growing_amplitude_is_divergent():
     assert t.gci_fine is None
 
 
-def test_exact_convergence_gives_zero_gci():
+def test_converged_quantity_gets_a_bound_of_three_times_its_last_change():
     def build(level):
         return (8**level, CONSTANT_H[level], {"reaction": 10.0, "almost": 3.0 * (1.0 + 1e-16 * level)})
 
@@ -205,7 +205,9 @@ def test_exact_convergence_gives_zero_gci():
     for name in ("reaction", "almost"):
         t = study[name].estimate
         assert t.classification is Convergence.CONVERGED
-        assert t.gci_fine == 0.0 and t.observed_order is None
+        change = abs(study[name].values[-1] - study[name].values[-2]) / abs(study[name].values[-1])
+        assert t.gci_fine == pytest.approx(3.0 * change, abs=1e-300) and t.gci_fine < 1e-15
+        assert t.observed_order is None
         assert t.extrapolated == pytest.approx(study[name].values[-1], rel=1e-15)
     json.dumps(study.to_dict(), allow_nan=False)
 
@@ -333,3 +335,21 @@ def test_bad_triplets_raise_clear_errors():
         richardson_triplet((1.0, 1.1, 1.2), (2.0, 1.0, 4.0))
     with pytest.raises(ValueError, match="no positive order"):
         observed_order(0.1, 0.05, 2.0, 2.0)
+
+
+def test_noise_floor_separates_converged_noise_from_divergence():
+    """With a noise floor of 1e-3 (re-meshed levels), changes of +-5e-4 are converged with a GCI
+    bound of 3x the last change, while growing changes above the floor stay divergent."""
+    noisy = [2.0, 2.0 * (1 + 4e-4), 2.0 * (1 - 1e-4)]
+    growing = [2.0, 2.0 * (1 + 2e-3), 2.0 * (1 - 3e-3)]
+
+    def build(level):
+        return (8**level, CONSTANT_H[level], {"noisy": noisy[level], "growing": growing[level]})
+
+    study = run_study(build, levels=3, progress=False, round_off=1e-3)
+    t = study["noisy"].estimate
+    assert t.classification is Convergence.CONVERGED
+    assert t.gci_fine == pytest.approx(3.0 * abs(noisy[2] - noisy[1]) / abs(noisy[2]), rel=1e-12)
+    assert study["growing"].estimate.classification is Convergence.DIVERGENT
+    assert study["growing"].estimate.gci_fine is None
+    assert run_study(build, levels=3, progress=False)["noisy"].estimate.classification is not Convergence.CONVERGED

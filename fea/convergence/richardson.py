@@ -17,8 +17,12 @@ from enum import StrEnum
 from scipy.optimize import brentq
 
 DEFAULT_SAFETY_FACTOR = 1.25
-# Differences below this fraction of the largest |f| are treated as round-off.
+# Differences below this fraction of the largest |f| are treated as round-off (or, when the caller
+# raises it, as the noise floor of its solutions, e.g. re-meshing).
 DEFAULT_ROUND_OFF = 1e-12
+# Without an observed order, Roache's factor of safety for an assumed one: the GCI of a quantity
+# whose finest change is below the noise floor is bounded by this times that change.
+UNOBSERVED_ORDER_SAFETY_FACTOR = 3.0
 # An order this high only arises from differences at noise level; it also bounds r^p in floats.
 MAX_ORDER = 200.0
 
@@ -35,7 +39,7 @@ class Convergence(StrEnum):
 
 
 _LABELS = {
-    Convergence.CONVERGED: "converged to round-off",
+    Convergence.CONVERGED: "converged (below the noise floor)",
     Convergence.MONOTONE: "monotone",
     Convergence.OSCILLATORY: "oscillatory",
     Convergence.DIVERGENT: "singular / mesh-dependent",
@@ -200,12 +204,14 @@ def richardson_triplet(
                   classification=kind)
 
     if kind is Convergence.CONVERGED:
-        relative = 0.0 if f1 != 0.0 else None
+        relative = _relative(e21, f1)
+        bound = None if relative is None else UNOBSERVED_ORDER_SAFETY_FACTOR * relative
         return TripletResult(
             **common, observed_order=None, extrapolated=f1, approx_relative_error=relative,
-            extrapolated_relative_error=relative, gci_fine=relative, gci_coarse=None,
-            asymptotic_ratio=None, error_band=0.0,
-            note="finest two levels agree to round-off: no order can be observed, GCI = 0",
+            extrapolated_relative_error=None, gci_fine=bound, gci_coarse=None,
+            asymptotic_ratio=None, error_band=UNOBSERVED_ORDER_SAFETY_FACTOR * abs(e21),
+            note=(f"finest two levels differ by less than the noise floor ({round_off:.3g} of |f|): no order "
+                  f"can be observed; GCI bounded by {UNOBSERVED_ORDER_SAFETY_FACTOR:g} x the last change"),
         )
     if kind is Convergence.DIVERGENT:
         return TripletResult(
