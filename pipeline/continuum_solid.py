@@ -40,14 +40,22 @@ SUPPORT_RADIUS = 1.5
 MIN_LOAD_FRACTION = 1e-9
 
 
-SURFACE_SEGMENTS = 32  # circle segments of the meshed surface: 48 gives 4x the tetrahedra for ~0.1 % in r
+# circle segments of the meshed surface: the stations' sections do not depend on it (fillets have
+# their own steps), only the hole facets do; 16 keeps the 3D study (h = 4, 2, 1.5 mm) within ~40 s
+SURFACE_SEGMENTS = 16
 RADIUS_EDGE_RATIO = 2.0
 MIN_DIHEDRAL_DEG = 10.0
 
 
-def mesh_solid(design, part: str, h: float):
-    """Tetrahedra of the part's exported surface (at SURFACE_SEGMENTS), max edge ~h (mm)."""
-    surface = part_mesh(design, part, SURFACE_SEGMENTS)
+def wall_tolerance(segments: int = SURFACE_SEGMENTS) -> float:
+    """Relative radial tolerance that finds a circumscribed n-gon hole's wall: its vertices sit at
+    r / cos(pi / n), 2 % outside r at 16 segments."""
+    return 1.0 / math.cos(math.pi / segments) - 1.0 + 0.01
+
+
+def mesh_solid(design, part: str, h: float, segments: int = SURFACE_SEGMENTS):
+    """Tetrahedra of the part's exported surface (circles of ``segments``), max edge ~h (mm)."""
+    surface = part_mesh(design, part, segments)
     return tetrahedralize_surface(surface.vertices, surface.faces, h, RADIUS_EDGE_RATIO, MIN_DIHEDRAL_DEG)
 
 
@@ -69,7 +77,7 @@ def _torque_traction(mesh, faces, center, moment):
     return traction
 
 
-def _on_cylinder(mesh, axis_point, axis, radius, rel_tol=0.02):
+def _on_cylinder(mesh, axis_point, axis, radius, rel_tol):
     """(faces, predicate on face centroids selecting exactly those faces)."""
     faces = cylinder_faces(mesh, axis_point, axis, radius, rel_tol)
     centroids = mesh.p[:, mesh.facets[:, faces]].mean(axis=1)
@@ -77,9 +85,10 @@ def _on_cylinder(mesh, axis_point, axis, radius, rel_tol=0.02):
     return faces, lambda x: np.array([tuple(np.round(c, 9)) in keys for c in np.asarray(x).T], dtype=bool)
 
 
-def solid_loads(design, geometry, loads, mesh):
+def solid_loads(design, geometry, loads, mesh, segments: int = SURFACE_SEGMENTS):
     """fea.continuum 3D load objects for one part's PartLoads (geometry: a PlaneGeometry)."""
     P = design.parts
+    tol = wall_tolerance(segments)
     largest = max(p.magnitude for p in loads.loads)
     holes = {h.name: h for h in geometry.holes}
     out = []
@@ -95,7 +104,8 @@ def solid_loads(design, geometry, loads, mesh):
         cx, cy = g.center
         if g.role == "string":
             if abs(fy) > MIN_LOAD_FRACTION * largest:
-                out.append(CylinderBearingLoad((cx, cy, 0.0), (1.0, 0.0, 0.0), g.radius, abs(fy), (0.0, math.copysign(1.0, fy), 0.0)))
+                out.append(CylinderBearingLoad((cx, cy, 0.0), (1.0, 0.0, 0.0), g.radius, abs(fy),
+                                               (0.0, math.copysign(1.0, fy), 0.0), rel_tol=tol))
             if abs(fx) > MIN_LOAD_FRACTION * largest:
                 face_x = cx - math.copysign(P.lug_radius, fx)
                 r0, r1 = (k * g.radius for k in KNOT_RADII)
@@ -107,9 +117,10 @@ def solid_loads(design, geometry, loads, mesh):
                 out.append(FaceForce(knot, (fx, 0.0, 0.0)))
             continue
         if p.magnitude > MIN_LOAD_FRACTION * largest:
-            out.append(CylinderBearingLoad((cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, p.magnitude, (fx / p.magnitude, fy / p.magnitude, 0.0)))
+            out.append(CylinderBearingLoad((cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, p.magnitude,
+                                           (fx / p.magnitude, fy / p.magnitude, 0.0), rel_tol=tol))
         if abs(p.moment) > MIN_LOAD_FRACTION * largest * g.radius:
-            faces, where = _on_cylinder(mesh, (cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius)
+            faces, where = _on_cylinder(mesh, (cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, tol)
             out.append(FaceTraction(where, _torque_traction(mesh, faces, g.center, p.moment)))
     return out
 
@@ -121,6 +132,8 @@ def solid_support(design, geometry):
     return [FaceClamp(lambda x: np.hypot(np.hypot(x[0] - bx, x[1] - by), x[2]) <= SUPPORT_RADIUS, name="support patch")]
 
 
-def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float, mesh=None):
-    mesh = mesh if mesh is not None else mesh_solid(design, geometry.part, h)
-    return solve_solid(mesh, material, solid_support(design, geometry), solid_loads(design, geometry, loads, mesh))
+def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float, mesh=None,
+                  segments: int = SURFACE_SEGMENTS):
+    mesh = mesh if mesh is not None else mesh_solid(design, geometry.part, h, segments)
+    return solve_solid(mesh, material, solid_support(design, geometry),
+                       solid_loads(design, geometry, loads, mesh, segments))

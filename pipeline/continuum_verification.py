@@ -39,7 +39,10 @@ from pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
 H_GATE = 1.0  # mm, 2D mesh of hole_kt_factors (the study's level 1)
-H_SOLID = 2.5  # mm, 3D maximum edge
+# 3D study levels: TetGen maximum edge (mm) at SURFACE_SEGMENTS; Celik's (volume / N)^(1/3) goes
+# 0.905, 0.721, 0.573 mm (ratios 1.255, 1.258) and the levels take ~4, 9 and 24 s. Beyond: 1.2 mm
+# gives 354k DOF in 51 s and agrees with the finest level here to 0.15 % at every station.
+SOLID_LEVELS_H = (4.0, 2.0, 1.5)
 PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
 # stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
@@ -116,11 +119,9 @@ def plane_study(config, part: str, loads, stations, levels: int = 3, progress: b
     return study, finest["result"], geometry
 
 
-def solid_values(config, part: str, loads, stations, h: float = H_SOLID):
-    geometry = plane.plane_geometry(config.design, part)
-    result = solid.solve_part_3d(config.design, geometry, loads, _material(config), h)
-    values = {f"{s.part} {s.label} {s.fibre}": _width_averaged_von_mises(result, s, config.design.parts)
-              for s in stations}
+def measure_solid(result, geometry, loads, stations, parts) -> tuple[dict, dict]:
+    """(station width-averaged von Mises, hole peaks) of one 3D solution."""
+    values = {f"{s.part} {s.label} {s.fibre}": _width_averaged_von_mises(result, s, parts) for s in stations}
     # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a sphere
     # would miss a fork's cheeks, which lie off the mid-plane)
     from fea.continuum import von_mises_3d
@@ -131,7 +132,36 @@ def solid_values(config, part: str, loads, stations, h: float = H_SOLID):
     xy = element_dof_coordinates(result.basis).reshape(3, -1)[:2]
     peaks = {h_.name: peak_in_disc(vm, xy, h_.center, h_.radius + PEAK_RING).value
              for h_, _ in _loaded_holes(geometry, loads)}
-    return result, values, peaks
+    return values, peaks
+
+
+def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, progress: bool = False):
+    """Mesh study of the part's 3D model; returns (StudyResult, finest result).
+
+    TetGen re-meshes every level (no nesting), so h is Celik's representative size of each mesh
+    and the ratio is not constant; station values use the REMESH_NOISE floor like the 2D study."""
+    geometry = plane.plane_geometry(config.design, part)
+    material = _material(config)
+    finest = {}
+
+    def build(level: int):
+        mesh = solid.mesh_solid(config.design, part, levels_h[level])
+        result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level], mesh=mesh)
+        finest["result"] = result
+        values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts)
+        values.update({f"{part} hole {name} peak 3D": v for name, v in peaks.items()})
+        volume = float(mesh.volume()) if hasattr(mesh, "volume") else _tet_volume(mesh)
+        return result.u.size, representative_h(volume, mesh.t.shape[1], 3), values
+
+    study = run_study(build, levels=len(levels_h), refinement_ratio=None, progress=progress,
+                      round_off=REMESH_NOISE)
+    return study, finest["result"]
+
+
+def _tet_volume(mesh) -> float:
+    p = mesh.p[:, mesh.t]
+    a, b, c = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]
+    return float(np.abs(np.einsum("ij,ij->j", a, np.cross(b, c, axis=0))).sum() / 6.0)
 
 
 def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> float:
@@ -160,6 +190,10 @@ def frame_station_stresses(design, model, frame_result, stations) -> dict:
     return out
 
 
+def _gci_pct(quantity):
+    return None if quantity is None or quantity.gci_fine is None else 100.0 * quantity.gci_fine
+
+
 def _percent(a, b):
     return None if b is None or a is None or b == 0 else 100.0 * (a - b) / b
 
@@ -178,9 +212,13 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
         study, finest, geometry = plane_study(config, part, loads[part], stations, levels, progress)
         studies[part], plane_results[part] = study, finest
         reactions[part] = {"2D": finest.reactions}
-        solid_vals, solid_peaks = {}, {}
+        solid_vals, solid_peaks, solid_q = {}, {}, {}
         if part in solid_parts:
-            res3, solid_vals, solid_peaks = solid_values(config, part, loads[part], stations)
+            study3, res3 = solid_study(config, part, loads[part], stations, progress=progress)
+            studies[f"{part} 3D"] = study3
+            solid_q = {q.name: q for q in study3.quantities}
+            solid_vals = {name: q.values[-1] for name, q in solid_q.items()}
+            solid_peaks = {h.name: solid_vals[f"{part} hole {h.name} peak 3D"] for h, _ in _loaded_holes(geometry, loads[part])}
             solid_results[part] = res3
             reactions[part]["3D"] = res3.reactions
         # the scale of each station: its larger fibre stress (a fibre near the neutral axis has
@@ -206,6 +244,8 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "solid_diff_pct_of_scale": None if v3 is None else 100.0 * (v3 - beam) / scale,
                 "plane_diff_pct_of_scale_untapered": 100.0 * (v2 - f["von_mises"]) / scale,
                 "gci_pct": None if q.gci_fine is None else 100.0 * q.gci_fine, "convergence": q.label,
+                "solid_gci_pct": _gci_pct(solid_q.get(key)),
+                "solid_convergence": None if key not in solid_q else solid_q[key].label,
             })
         for h, p in _loaded_holes(geometry, loads[part]):
             q = study[f"{part} hole {h.name} peak"]
@@ -213,6 +253,8 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             hole_rows.append({
                 "part": part, "hole": h.name, "role": h.role, "force_N": p.magnitude, "moment_Nmm": p.moment,
                 "peak_plane": q.values[-1], "peak_solid": solid_peaks.get(h.name), "nominal": nominal,
+                "solid_convergence": (None if h.name not in solid_peaks
+                                      else solid_q[f"{part} hole {h.name} peak 3D"].label),
                 "kt": q.values[-1] / nominal, "convergence": q.label, "gci_pct": None if q.gci_fine is None else 100.0 * q.gci_fine,
                 "idealised": h.role == "string",
             })
@@ -312,24 +354,30 @@ def summary(data: dict) -> dict:
 
 def markdown_tables(data: dict) -> str:
     """Station and hole tables (Markdown) for the report."""
-    lines = ["| part | station | x (mm) | fibre | face slope | distance to loads (depths) | frame, flexure (MPa) "
-             "| frame, tapered (MPa) | 2D (MPa) | 3D (MPa) | 2D diff % | 3D diff % | 2D diff % of station max "
-             "| 3D diff % of station max | 2D GCI % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    lines = ["| part | station | x (mm) | fibre | face slope | frame, flexure (MPa) | frame, tapered (MPa) "
+             "| 2D (MPa) | 2D diff % | 2D GCI % | 3D (MPa) | 3D diff % | 3D GCI % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
     def lag(row):  # a 3D value within shear-lag distance of a fork or tongue is not beam theory's
         return " (shear lag)" if row["solid_von_mises"] is not None and not row["solid_comparable"] else ""
 
     for r in data["stations"]:
         lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | {r['face_slope']:.3f} | "
-                     f"{r['load_distance_depths']:.2f} | {r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | "
-                     f"{r['plane_von_mises']:.4g} | {_fmt(r['solid_von_mises'])} | {_fmt(r['plane_diff_pct'], 3)} | "
-                     f"{_fmt(r['solid_diff_pct'], 3)}{lag(r)} | {_fmt(r['plane_diff_pct_of_scale'], 3)} | "
-                     f"{_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) |")
+                     f"{r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | {r['plane_von_mises']:.4g} | "
+                     f"{_fmt(r['plane_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) | "
+                     f"{_fmt(r['solid_von_mises'])} | {_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | "
+                     f"{_fmt(r['solid_gci_pct'], 2)}{'' if r['solid_convergence'] is None else ' (' + r['solid_convergence'] + ')'} |")
+    lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
+              "value equals the flexure formula's where both faces are parallel."]
     lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
-              "convergence | GCI % |", "|---|---|---|---|---|---|---|---|---|---|"]
+              "2D convergence | 2D GCI % | 3D convergence |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in data["holes"]:
         role = r["role"] + (" (idealised z-hole)" if r["idealised"] else "")
         lines.append(f"| {r['part']} | {r['hole']} | {role} | {r['force_N']:.4g} | {r['peak_plane']:.4g} | "
                      f"{_fmt(r['peak_solid'])} | {r['nominal']:.4g} | {r['kt']:.3g} | {r['convergence']} | "
-                     f"{_fmt(r['gci_pct'], 2)} |")
+                     f"{_fmt(r['gci_pct'], 2)} | {r['solid_convergence'] or '—'} |")
+    moments = [f"{r['part']} {r['hole']}" for r in data["holes"] if abs(r["moment_Nmm"]) > 1e-6 * max(r["force_N"], 1.0)]
+    if moments:
+        lines += ["", f"Kt is relative to the pin force's net-section stress alone; {', '.join(moments)} also "
+                  "carries the clamp moment, which dominates its peak."]
     return "\n".join(lines)

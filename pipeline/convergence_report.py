@@ -124,9 +124,15 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         + (f"and to a P2-tetrahedron model of the exported STL ({', '.join(data['verification']['solid_parts'])}; "
            "its station values are the stress averaged across the fibre's flat width). "
            if data["verification"]["solid_parts"] else "(the 3D model is off: fea.solid_verification = false). ")
-        + "Von Mises at bone stations away from holes compared with the frame's beam stress there; differences "
-        "are also given as a percentage of the station's larger fibre stress, since a fibre near the neutral "
-        "axis carries almost none. The 2D values get a GCI from three meshes (h = 2, 1, 0.5 mm).",
+        + "Von Mises at bone stations compared with the frame's beam stress there. A station is at least one "
+        "bone depth from every load introduction (end disturbances decay like exp(-4.2 x / depth)) and, to count "
+        "for the 3D model, 0.75 widths from a fork slot or tongue (shear lag across the width); its label is its "
+        "position along the bone. Where a face is inclined (the distal's palmar edge) the frame's N, V, M are "
+        "also given with the exact wedge stresses (tapered-beam column): the flexure formula misses a term of "
+        "order tan(α)·V·d/M there. Differences are relative to that value and also given as a percentage of the "
+        "station's larger fibre stress, since a fibre near the neutral axis carries almost none. The 2D values "
+        "get a GCI from three meshes (h = 2, 1, 0.5 mm; changes below 0.1 % are re-meshing noise, bounded by "
+        "3x the last change).",
         "",
         data["verification"]["markdown"],
         "",

@@ -64,7 +64,8 @@ class FeaOptions:
     sweep_poses: int = param(15, ge=2, le=100000, doc="poses in the range-of-motion sweep")
     hole_kt: bool = param(True, doc="multiply frame stress by the pin-hole concentration factor Kt where measured")
     solid_verification: bool = param(
-        True, doc="also verify the proximal phalanx with 3D P2 tetrahedra in report/converge (about 20 s)")
+        True, doc="also verify the proximal phalanx with 3D P2 tetrahedra in report/converge "
+                  "(a three-level mesh study, about 35 s)")
 
 
 @dataclass(frozen=True)

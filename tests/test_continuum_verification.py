@@ -109,19 +109,30 @@ def test_plane_study_gci_of_every_station_is_below_one_percent(state):
             assert q.gci_fine is not None and q.gci_fine < 0.01, (part, s, q.values, q.label)
 
 
-def test_solid_model_of_proximal_mid_bone_and_vtu(state, tmp_path):
+def test_solid_model_of_proximal_agrees_converges_and_writes_vtu(state, tmp_path):
+    """Acceptance: the width-averaged 3D stress (beam theory's quantity) at every proximal station
+    within 10 % of the frame's, from a three-level TetGen study with GCI < 1 %."""
     config, result, frame_result, loads = state
-    # every station of the proximal bone: the width-averaged 3D stress is beam theory's quantity
     stations = st.stations(config.design, "proximal")
-    res, values, peaks = cv.solid_values(config, "proximal", loads["proximal"], stations)
+    study, res = cv.solid_study(config, "proximal", loads["proximal"], stations)
+    assert study.h[0] / study.h[1] > 1.2 and study.h[1] / study.h[2] > 1.2  # Celik: ratios above 1.3 ideally
     largest = max(p.magnitude for p in loads["proximal"].loads)
     assert np.linalg.norm(res.reactions["support patch"]) < 1e-6 * largest
     frame = {(s.label, s.fibre): st.frame_stress(config.design, result.model, frame_result, s)["von_mises"]
              for s in stations}
     for s in stations:
         assert s.solid_comparable
+        q = study[f"proximal {s.label} {s.fibre}"]
+        assert q.gci_fine is not None and q.gci_fine < 0.01, (s, q.values, q.label)
         scale = max(frame[(s.label, "top")], frame[(s.label, "bottom")])
-        assert abs(values[f"proximal {s.label} {s.fibre}"] - frame[(s.label, s.fibre)]) / scale < 0.10, s
+        assert abs(q.values[-1] - frame[(s.label, s.fibre)]) / scale < 0.10, s
+    # and the 3D and 2D models agree with each other where both hold
+    plane_res = plane.solve_part(config.design, plane.plane_geometry(config.design, "proximal"), loads["proximal"],
+                                 cv._material(config), cv.H_GATE)
+    for s in stations:
+        scale = max(frame[(s.label, "top")], frame[(s.label, "bottom")])
+        v2 = float(plane_res.von_mises_at(cv._probe(s, 2))[0])
+        assert abs(study[f"proximal {s.label} {s.fibre}"].values[-1] - v2) / scale < 0.06, s
     path = cv.write_vtu(res, tmp_path / "proximal_3d.vtu")
     back = meshio.read(path)
     assert back.points.shape[0] == res.mesh.p.shape[1]
