@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+TARGET_SECONDS = 60.0
 
 
 def main() -> int:
@@ -28,10 +29,14 @@ def main() -> int:
                          "continuum_verification as cv; print(cv.hole_kt_factors(load_config(), (33.0, 33.0))['fos'])"],
                         cwd=ROOT, capture_output=True, text=True)
     kt_seconds = time.perf_counter() - t0
-    print(f"{'task':48s} {'seconds':>8s} {'exit':>5s}")
-    print(f"{'linkfinger converge (python -m pipeline.cli)':48s} {cli_seconds:8.1f} {run.returncode:5d}")
-    print(f"{'continuum_verification (2D x3 levels, 3D prox.)':48s} {cont_seconds:8.1f} {cont.returncode:5d}")
-    print(f"{'hole_kt_factors (cold process)':48s} {kt_seconds:8.1f} {kt.returncode:5d}")
+    def verdict(seconds):
+        return "PASS" if seconds < TARGET_SECONDS else "MISS"
+
+    print(f"{'task':52s} {'seconds':>8s} {'exit':>5s}  target {TARGET_SECONDS:g} s")
+    print(f"{'linkfinger converge (python -m pipeline.cli)':52s} {cli_seconds:8.1f} {run.returncode:5d}  {verdict(cli_seconds)}")
+    print(f"{'continuum_verification (2D x3 levels, 3D prox. x3)':52s} {cont_seconds:8.1f} {cont.returncode:5d}  "
+          f"{verdict(cont_seconds)}")
+    print(f"{'hole_kt_factors (cold process)':52s} {kt_seconds:8.1f} {kt.returncode:5d}")
     print()
     print(cont.stdout if cont.returncode == 0 else cont.stderr[-2000:])
     return max(run.returncode, cont.returncode, kt.returncode)

@@ -125,10 +125,10 @@ def measure_solid(result, geometry, loads, stations, parts) -> tuple[dict, dict]
     # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a sphere
     # would miss a fork's cheeks, which lie off the mid-plane)
     from fea.continuum import von_mises_3d
-    from fea.continuum.recovery import element_dof_coordinates, element_nodal_stress
+    from fea.continuum.recovery import element_dof_coordinates
     from fea.continuum.results import peak_in_disc
 
-    vm = von_mises_3d(element_nodal_stress(result.basis, result.u, result.material.solid_matrix())).ravel()
+    vm = von_mises_3d(result.element_stress()).ravel()
     xy = element_dof_coordinates(result.basis).reshape(3, -1)[:2]
     peaks = {h_.name: peak_in_disc(vm, xy, h_.center, h_.radius + PEAK_RING).value
              for h_, _ in _loaded_holes(geometry, loads)}

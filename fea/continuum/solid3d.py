@@ -104,9 +104,15 @@ class SolidResult:
             self._cache_elem = element_nodal_stress(self.basis, self.u, self.material.solid_matrix())
         return self._cache_elem
 
+    def element_stress(self) -> np.ndarray:
+        """(6, Nbfun, nel) raw stress of each element at its own P2 nodes (MPa), computed once."""
+        return self._element_stress()
+
     def nodal_stress(self) -> np.ndarray:
-        """(6, N) averaged stress (xx, yy, zz, yz, xz, xy) at every P2 node (MPa)."""
-        return averaged_nodal_stress(self.basis, self._element_stress())
+        """(6, N) averaged stress (xx, yy, zz, yz, xz, xy) at every P2 node (MPa), computed once."""
+        if not hasattr(self, "_cache_nodal"):
+            self._cache_nodal = averaged_nodal_stress(self.basis, self._element_stress())
+        return self._cache_nodal
 
     def stress_at(self, points, recovery: str = "averaged") -> np.ndarray:
         pts = np.asarray(points, dtype=float)

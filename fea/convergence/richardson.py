@@ -39,7 +39,7 @@ class Convergence(StrEnum):
 
 
 _LABELS = {
-    Convergence.CONVERGED: "converged (below the noise floor)",
+    Convergence.CONVERGED: "converged (noise floor)",
     Convergence.MONOTONE: "monotone",
     Convergence.OSCILLATORY: "oscillatory",
     Convergence.DIVERGENT: "singular / mesh-dependent",
