@@ -70,8 +70,8 @@ def wedge_fibre_stresses(x: float, y_top: float, slope_top: float, y_bottom: flo
     The faces are the lines through (x, y_top) and (x, y_bottom) with the given slopes dy/dx. The
     section's stress resultants are those acting on the material at smaller x from the material at
     larger x: N along +x, S along +y, M counter-clockwise about the mid-depth point (x, (y_top +
-    y_bottom) / 2). In the flexure formula's sign convention sigma = N/A - M (y - y_mid) / I; with
-    dM/dx the shear S = -dM/dx. Parallel faces give the flexure formula exactly.
+    y_bottom) / 2), so that the flexure formula reads sigma = N/A - M (y - y_mid) / I and the shear is
+    S = -dM/dx. Parallel faces give the flexure formula exactly.
     """
     values = (x, y_top, slope_top, y_bottom, slope_bottom, N, S, M, thickness)
     if not all(math.isfinite(v) for v in values):

@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from pipeline import continuum_plane as plane
-from pipeline import continuum_solid as solid
 from pipeline import continuum_stations as st
 from pipeline import continuum_verification as cv
 from pipeline.config import load_config
