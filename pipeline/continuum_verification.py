@@ -30,6 +30,7 @@ from cad.solids_profiles import PART_NAMES
 from fea.continuum import IsotropicMaterial
 from fea.convergence import representative_h, run_study
 from pipeline import continuum_plane as plane
+from pipeline import continuum_sag as sag
 from pipeline import continuum_solid as solid
 from pipeline import continuum_stations as st
 from pipeline.continuum_loads import part_loads
@@ -89,9 +90,16 @@ def _loaded_holes(geometry, loads):
     return [(h, names[h.name]) for h in geometry.holes if h.name in names]
 
 
-def measure_plane(result, geometry, loads, stations) -> dict:
-    """Station von Mises and hole peaks of one plane-stress solution."""
+def _sag_key(part: str) -> str:
+    return f"{part} bone sag (mm)"
+
+
+def measure_plane(result, geometry, loads, stations, bone=None) -> dict:
+    """Station von Mises and hole peaks of one plane-stress solution; with bone = (x of the three
+    sag points, width) also the bone's sag (continuum_sag)."""
     values = {}
+    if bone is not None:
+        values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
     for s in stations:
         values[f"{s.part} {s.label} {s.fibre}"] = float(result.von_mises_at(_probe(s, 2))[0])
     for h, p in _loaded_holes(geometry, loads):
@@ -99,7 +107,7 @@ def measure_plane(result, geometry, loads, stations) -> dict:
     return values
 
 
-def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False):
+def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
     """Mesh study of the part's plane model at h = H_COARSE / 2^k; returns (StudyResult, finest result)."""
     geometry = plane.plane_geometry(config.design, part)
     material = _material(config)
@@ -113,15 +121,17 @@ def plane_study(config, part: str, loads, stations, levels: int = 3, progress: b
         result = plane.solve_part(config.design, geometry, loads, material, h)
         finest["result"] = result
         finest.setdefault("representative_h", []).append(representative_h(geometry.area, result.mesh.t.shape[1], 2))
-        return result.u.size, h, measure_plane(result, geometry, loads, stations)
+        return result.u.size, h, measure_plane(result, geometry, loads, stations, bone)
 
     study = run_study(build, levels=levels, refinement_ratio=2.0, progress=progress, round_off=REMESH_NOISE)
     return study, finest["result"], geometry
 
 
-def measure_solid(result, geometry, loads, stations, parts) -> tuple[dict, dict]:
-    """(station width-averaged von Mises, hole peaks) of one 3D solution."""
+def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[dict, dict]:
+    """(station width-averaged von Mises and, with bone, the sag; hole peaks) of one 3D solution."""
     values = {f"{s.part} {s.label} {s.fibre}": _width_averaged_von_mises(result, s, parts) for s in stations}
+    if bone is not None:
+        values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
     # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a sphere
     # would miss a fork's cheeks, which lie off the mid-plane)
     from fea.continuum import von_mises_3d
@@ -135,7 +145,7 @@ def measure_solid(result, geometry, loads, stations, parts) -> tuple[dict, dict]
     return values, peaks
 
 
-def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, progress: bool = False):
+def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, progress: bool = False, bone=None):
     """Mesh study of the part's 3D model; returns (StudyResult, finest result).
 
     TetGen re-meshes every level (no nesting), so h is Celik's representative size of each mesh
@@ -148,7 +158,7 @@ def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, pro
         mesh = solid.mesh_solid(config.design, part, levels_h[level])
         result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level], mesh=mesh)
         finest["result"] = result
-        values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts)
+        values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts, bone)
         values.update({f"{part} hole {name} peak 3D": v for name, v in peaks.items()})
         volume = float(mesh.volume()) if hasattr(mesh, "volume") else _tet_volume(mesh)
         return result.u.size, representative_h(volume, mesh.t.shape[1], 3), values
@@ -206,15 +216,17 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
     """
     pose = tuple(pose) if pose is not None else default_pose(config)
     result, frame_result, loads = frame_state(config, pose)
-    station_rows, hole_rows, studies, plane_results, solid_results, reactions = [], [], {}, {}, {}, {}
+    station_rows, hole_rows, sag_rows, studies, plane_results, solid_results, reactions = [], [], [], {}, {}, {}, {}
     for part in PART_NAMES:
         stations = st.stations(config.design, part)
-        study, finest, geometry = plane_study(config, part, loads[part], stations, levels, progress)
+        frame_sag = sag.frame_sag(result.model, frame_result, part)
+        bone = (frame_sag["x_mm"], config.design.parts.width)
+        study, finest, geometry = plane_study(config, part, loads[part], stations, levels, progress, bone)
         studies[part], plane_results[part] = study, finest
         reactions[part] = {"2D": finest.reactions}
         solid_vals, solid_peaks, solid_q = {}, {}, {}
         if part in solid_parts:
-            study3, res3 = solid_study(config, part, loads[part], stations, progress=progress)
+            study3, res3 = solid_study(config, part, loads[part], stations, progress=progress, bone=bone)
             studies[f"{part} 3D"] = study3
             solid_q = {q.name: q for q in study3.quantities}
             solid_vals = {name: q.values[-1] for name, q in solid_q.items()}
@@ -247,6 +259,15 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "solid_gci_pct": _gci_pct(solid_q.get(key)),
                 "solid_convergence": None if key not in solid_q else solid_q[key].label,
             })
+        q2, q3 = study[_sag_key(part)], solid_q.get(_sag_key(part))
+        sag_rows.append({
+            "part": part, "x_mm": frame_sag["x_mm"], "frame_mm": frame_sag["sag_mm"],
+            "plane_mm": q2.values[-1], "plane_gci_pct": _gci_pct(q2), "plane_convergence": q2.label,
+            "solid_mm": None if q3 is None else q3.values[-1], "solid_gci_pct": _gci_pct(q3),
+            "solid_convergence": None if q3 is None else q3.label,
+            "plane_diff_pct": _percent(q2.values[-1], frame_sag["sag_mm"]),
+            "solid_diff_pct": None if q3 is None else _percent(q3.values[-1], frame_sag["sag_mm"]),
+        })
         for h, p in _loaded_holes(geometry, loads[part]):
             q = study[f"{part} hole {h.name} peak"]
             nominal = nominal_stress(h, p.magnitude, geometry.thickness)
@@ -259,7 +280,7 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "idealised": h.role == "string",
             })
     return {"pose": {"CD": pose[0], "DG": pose[1]}, "frame_fos": result.fos, "loads": loads,
-            "stations": station_rows, "holes": hole_rows, "studies": studies, "plane": plane_results,
+            "stations": station_rows, "holes": hole_rows, "sag": sag_rows, "studies": studies, "plane": plane_results,
             "solid": solid_results, "reactions": reactions}
 
 
@@ -346,7 +367,7 @@ def _fmt(value, digits: int = 4) -> str:
 def summary(data: dict) -> dict:
     """JSON-ready summary of continuum_verification's result (no meshes)."""
     return {"pose": data["pose"], "frame_fos": data["frame_fos"], "stations": data["stations"],
-            "holes": data["holes"], "loads": {p: pl.to_dict() for p, pl in data["loads"].items()},
+            "holes": data["holes"], "bone_sag": data["sag"], "loads": {p: pl.to_dict() for p, pl in data["loads"].items()},
             "reactions_N": {p: {k: {n: list(v) for n, v in r.items()} for k, r in d.items()}
                             for p, d in data["reactions"].items()},
             "studies": {p: s.to_dict() for p, s in data["studies"].items()}}
@@ -369,6 +390,16 @@ def markdown_tables(data: dict) -> str:
                      f"{_fmt(r['solid_gci_pct'], 2)}{'' if r['solid_convergence'] is None else ' (' + r['solid_convergence'] + ')'} |")
     lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
               "value equals the flexure formula's where both faces are parallel."]
+    lines += ["", "| part | bone sag over x (mm) | frame (µm) | 2D (µm) | 2D diff % | 2D GCI % | 3D (µm) | 3D diff % "
+              "| 3D GCI % |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in data["sag"]:
+        lines.append(f"| {r['part']} | {', '.join(f'{x:.4g}' for x in r['x_mm'])} | {1e3 * r['frame_mm']:.4g} | "
+                     f"{1e3 * r['plane_mm']:.4g} | {_fmt(r['plane_diff_pct'], 3)} | {_fmt(r['plane_gci_pct'], 2)} | "
+                     f"{_fmt(None if r['solid_mm'] is None else 1e3 * r['solid_mm'])} | {_fmt(r['solid_diff_pct'], 3)} | "
+                     f"{_fmt(r['solid_gci_pct'], 2)} |")
+    lines += ["", "Sag: the displacement across the bone at mid-bone minus the chord through two points one "
+              "element from the joints, free of rigid-body motion. The 2D plate is full width everywhere, so its tongues "
+              "and fork cheeks are stiffer than the real ones the frame and the 3D model see."]
     lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
               "2D convergence | 2D GCI % | 3D convergence |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in data["holes"]:

@@ -132,7 +132,8 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "order tan(α)·V·d/M there. Differences are relative to that value and also given as a percentage of the "
         "station's larger fibre stress, since a fibre near the neutral axis carries almost none. The 2D values "
         "get a GCI from three meshes (h = 2, 1, 0.5 mm; changes below 0.1 % are re-meshing noise, bounded by "
-        "3x the last change).",
+        "3x the last change). Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
+        "through the points one element from the joints), which rigid-body motion does not change.",
         "",
         data["verification"]["markdown"],
         "",

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from pipeline import continuum_plane as plane
+from pipeline import continuum_sag as sag
 from pipeline import continuum_stations as st
 from pipeline import continuum_verification as cv
 from pipeline.config import load_config
@@ -51,6 +52,14 @@ def test_plane_model_supports_carry_nothing_and_holes_concentrate(state):
             assert peak / cv.nominal_stress(hole, p.magnitude, geometry.thickness) > 1.0, (part, hole.name)
 
 
+def test_sag_ignores_rigid_body_motion_and_sees_bending():
+    x = (5.0, 20.0, 35.0)
+    assert sag._chord_sag(x, [0.3 + 0.01 * xi for xi in x]) == pytest.approx(0.0, abs=1e-15)
+    # a simply supported span's parabola v = c x (L - x) sags by c (L/2)^2 relative to its chord at 0, L
+    c, L = 1e-5, 40.0
+    assert sag._chord_sag((0.0, 20.0, 40.0), [c * xi * (L - xi) for xi in (0.0, 20.0, 40.0)]) == pytest.approx(c * 400)
+
+
 def test_stations_keep_clear_of_loads_and_of_forks():
     design = load_config().design
     from cad import solids
@@ -91,6 +100,12 @@ def test_plane_model_matches_beam_theory_at_every_station(state):
             assert abs(v - frame[(s.x, s.fibre)]["von_mises_tapered"]) / scale < 0.10, (part, s, v)
             if s.slope == 0.0 and part != "distal":
                 assert frame[(s.x, s.fibre)]["von_mises_tapered"] == frame[(s.x, s.fibre)]["von_mises"]
+    # deflection: the distal (full width but for its short tongue) sags in 2D as in the frame
+    frame_sag = sag.frame_sag(result.model, frame_result, "distal")
+    geometry = plane.plane_geometry(config.design, "distal")
+    res = plane.solve_part(config.design, geometry, loads["distal"], material, cv.H_GATE)
+    assert sag.continuum_sag(res, frame_sag["x_mm"], config.design.parts.width) == pytest.approx(
+        frame_sag["sag_mm"], rel=0.05)
     # on the distal the flexure formula alone is 11 % off at the inclined face; the wedge term fixes it
     (top,) = [s for s in st.stations(config.design, "distal") if s.fibre == "top"]
     assert top.slope == pytest.approx(0.1, abs=0.005)
@@ -113,7 +128,13 @@ def test_solid_model_of_proximal_agrees_converges_and_writes_vtu(state, tmp_path
     within 10 % of the frame's, from a three-level TetGen study with GCI < 1 %."""
     config, result, frame_result, loads = state
     stations = st.stations(config.design, "proximal")
-    study, res = cv.solid_study(config, "proximal", loads["proximal"], stations)
+    frame_sag = sag.frame_sag(result.model, frame_result, "proximal")
+    study, res = cv.solid_study(config, "proximal", loads["proximal"], stations,
+                                bone=(frame_sag["x_mm"], config.design.parts.width))
+    # deflection: the bone's sag (free of rigid-body motion) in 3D against the frame's
+    q = study["proximal bone sag (mm)"]
+    assert q.gci_fine is not None and q.gci_fine < 0.01, q.values
+    assert q.values[-1] == pytest.approx(frame_sag["sag_mm"], rel=0.05)
     assert study.h[0] / study.h[1] > 1.2 and study.h[1] / study.h[2] > 1.2  # Celik: ratios above 1.3 ideally
     largest = max(p.magnitude for p in loads["proximal"].loads)
     assert np.linalg.norm(res.reactions["support patch"]) < 1e-6 * largest

@@ -128,6 +128,10 @@ class PlaneStressResult:
         """(n_vertices, 2) displacement at mesh vertices (mm)."""
         return self.u.reshape(-1, 2)[self.basis.nodal_dofs[0]]
 
+    def displacement_at(self, points) -> np.ndarray:
+        """(2, n) displacement at points (2, n) (mm)."""
+        return interpolate_nodal(self.basis, self.u.reshape(-1, 2).T, np.asarray(points, dtype=float))
+
     def _element_stress(self) -> np.ndarray:
         if not hasattr(self, "_cache_elem"):
             self._cache_elem = element_nodal_stress(self.basis, self.u, self.material.plane_stress_matrix())
