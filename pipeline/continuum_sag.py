@@ -24,6 +24,14 @@ from pipeline.finger_frame import BONES
 Z_PLANES = 15
 
 
+def _bone_axis(model, part: str) -> tuple[np.ndarray, float]:
+    """(unit vector from the bone's proximal joint to its distal one, global; bone length mm)."""
+    start, end = BONES[part]
+    a, b = (np.array([model.frame.nodes[k].x, model.frame.nodes[k].y]) for k in (start, end))
+    length = float(np.linalg.norm(b - a))
+    return (b - a) / length, length
+
+
 def sag_points(model, part: str) -> tuple[tuple[str, str, str], tuple[float, float, float]]:
     """(node names, x in the part frame (mm)) of the three points of the sag."""
     names = model.bone_elements[part]
@@ -31,8 +39,7 @@ def sag_points(model, part: str) -> tuple[tuple[str, str, str], tuple[float, flo
     if n < 3:
         raise ValueError(f"fea.elements_per_bone={n} is invalid for the bone sag: must be >= 3")
     start, end = BONES[part]
-    a, b = (np.array([model.frame.nodes[k].x, model.frame.nodes[k].y]) for k in (start, end))
-    length = float(np.linalg.norm(b - a))
+    length = _bone_axis(model, part)[1]
     idx = (1, n // 2, n - 1)
     return tuple(f"{start}{end}#{i}" for i in idx), tuple(length * i / n for i in idx)
 
@@ -44,10 +51,8 @@ def _chord_sag(x, v) -> float:
 
 def frame_sag(model, frame_result, part: str) -> dict:
     """Sag (mm) of the part's bone in the frame solution, and the x of its three points."""
-    start, end = BONES[part]
     nodes, x = sag_points(model, part)
-    a, b = (np.array([model.frame.nodes[k].x, model.frame.nodes[k].y]) for k in (start, end))
-    axis = (b - a) / np.linalg.norm(b - a)
+    axis = _bone_axis(model, part)[0]
     normal = np.array([-axis[1], axis[0]])  # the part frame is a rotation of the global one
 
     def v(name):

@@ -42,7 +42,6 @@ from cad import solids
 from cad.cutting import cut
 from fea.sections import compound_section
 from fea.tapered import wedge_fibre_stresses
-from pipeline.finger_frame import BONES
 
 RUN_STEP = 0.25  # mm
 FRACTIONS = (0.25, 0.5, 0.75)
@@ -65,31 +64,22 @@ class Station:
     solid_comparable: bool = True  # far enough from the run's ends for shear lag across the width
 
 
+def _spans_width(region, width: float) -> bool:
+    v = region.outer[:, 1]  # the cut's second axis is the part's z, across the width
+    return v.max() - v.min() >= width - 1e-6
+
+
 @lru_cache(maxsize=16)
 def full_width_run(design, part: str) -> tuple[float, float]:
     """(x0, x1) of the longest stretch of the bone whose cuts are one full-width piece."""
-    start, end = BONES[part]
-    length = {"proximal": design.linkage.AB, "intermediate": design.linkage.BH, "distal": design.linkage.HJ}[part]
-    xs = np.arange(RUN_STEP, length, RUN_STEP)
+    xs = np.arange(RUN_STEP, _bone_length(design, part), RUN_STEP)
     width = design.parts.width
-    ok = []
-    for s in solids.cross_sections(design, part, xs):
-        good = len(s.regions) == 1 and not s.regions[0].holes
-        if good:
-            v = s.regions[0].outer[:, 1]
-            good = v.max() - v.min() >= width - 1e-6
-        ok.append(good)
-    best, run = (0, -1), None
-    for i, flag in enumerate(ok + [False]):
-        if flag and run is None:
-            run = i
-        elif not flag and run is not None:
-            if i - 1 - run > best[1] - best[0]:
-                best = (run, i - 1)
-            run = None
-    if best[1] <= best[0]:
+    ok = [len(s.regions) == 1 and not s.regions[0].holes and _spans_width(s.regions[0], width)
+          for s in solids.cross_sections(design, part, xs)]
+    run = _longest_true(xs, ok)
+    if run is None or run[1] <= run[0]:
         raise ValueError(f"part={part!r}: no full-width stretch of its bone was found for a station")
-    return float(xs[best[0]]), float(xs[best[1]])
+    return run
 
 
 @lru_cache(maxsize=64)
@@ -135,7 +125,7 @@ def comparable_stretches(design, part: str) -> tuple[tuple[float, float], tuple[
     2D: the longest piece of the full-width run at least SAINT_VENANT_DEPTHS deep from every load
     introduction; when none is left (a bone shorter than two depths between its loads), the single
     point of the run farthest from them, as (x, x). 3D: of that, the piece also SHEAR_LAG_WIDTHS
-    widths from both ends of the run."""
+    widths from every end of the run where the bone narrows."""
     x0, x1 = full_width_run(design, part)
     depth = max(_depth(design, part, x0), _depth(design, part, x1))
     xs = np.arange(x0, x1 + 0.5 * RUN_STEP, RUN_STEP)
@@ -155,8 +145,7 @@ def _narrows_beyond(design, part: str, x: float) -> bool:
     """Whether the bone is narrower than its full width just beyond x (a fork's cheeks, a
     tongue), rather than full width with a hole in it."""
     (section,) = solids.cross_sections(design, part, [x])
-    width = design.parts.width
-    return not any(r.outer[:, 1].max() - r.outer[:, 1].min() >= width - 1e-6 for r in section.regions)
+    return not any(_spans_width(r, design.parts.width) for r in section.regions)
 
 
 @lru_cache(maxsize=16)
@@ -193,7 +182,7 @@ def stations(design, part: str) -> list[Station]:
         distance = min(abs(x - p) for p in loads)
         for fibre, y in (("top", cy + section.y_top), ("bottom", cy + section.y_bottom)):
             out.append(Station(part, label, x, fibre, float(y), _face_slope(design, part, x, fibre),
-                               float(distance), float(section.y_top - section.y_bottom),
+                               float(distance), _depth(design, part, x),
                                bool(lo - 1e-9 <= x <= hi + 1e-9)))
     return out
 

@@ -115,12 +115,11 @@ def plane_study(config, part: str, loads, stations, levels: int = 3, progress: b
 
     def build(level: int):
         # h is the size-field parameter: every local size (global, at holes) halves with it, so the
-        # ratio is exactly 2; Celik's (area / N)^(1/2) is reported alongside, it departs from 2
-        # on the coarsest level where the 12-segment minimum of the small holes takes over
+        # ratio is exactly 2 (Celik's (area / N)^(1/2) departs from 2 on the coarsest level, where
+        # the 12-segment minimum of the small holes takes over)
         h = H_COARSE / 2**level
         result = plane.solve_part(config.design, geometry, loads, material, h)
         finest["result"] = result
-        finest.setdefault("representative_h", []).append(representative_h(geometry.area, result.mesh.t.shape[1], 2))
         return result.u.size, h, measure_plane(result, geometry, loads, stations, bone)
 
     study = run_study(build, levels=levels, refinement_ratio=2.0, progress=progress, round_off=REMESH_NOISE)
@@ -160,18 +159,12 @@ def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, pro
         finest["result"] = result
         values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts, bone)
         values.update({f"{part} hole {name} peak 3D": v for name, v in peaks.items()})
-        volume = float(mesh.volume()) if hasattr(mesh, "volume") else _tet_volume(mesh)
+        volume = float(result.basis.dx.sum())  # quadrature weights x |det J|: the tetrahedra's volume
         return result.u.size, representative_h(volume, mesh.t.shape[1], 3), values
 
     study = run_study(build, levels=len(levels_h), refinement_ratio=None, progress=progress,
                       round_off=REMESH_NOISE)
     return study, finest["result"]
-
-
-def _tet_volume(mesh) -> float:
-    p = mesh.p[:, mesh.t]
-    a, b, c = p[:, 1] - p[:, 0], p[:, 2] - p[:, 0], p[:, 3] - p[:, 0]
-    return float(np.abs(np.einsum("ij,ij->j", a, np.cross(b, c, axis=0))).sum() / 6.0)
 
 
 def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> float:
@@ -255,7 +248,7 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "plane_diff_pct_of_scale": 100.0 * (v2 - beam) / scale,
                 "solid_diff_pct_of_scale": None if v3 is None else 100.0 * (v3 - beam) / scale,
                 "plane_diff_pct_of_scale_untapered": 100.0 * (v2 - f["von_mises"]) / scale,
-                "gci_pct": None if q.gci_fine is None else 100.0 * q.gci_fine, "convergence": q.label,
+                "gci_pct": _gci_pct(q), "convergence": q.label,
                 "solid_gci_pct": _gci_pct(solid_q.get(key)),
                 "solid_convergence": None if key not in solid_q else solid_q[key].label,
             })
@@ -276,7 +269,7 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "peak_plane": q.values[-1], "peak_solid": solid_peaks.get(h.name), "nominal": nominal,
                 "solid_convergence": (None if h.name not in solid_peaks
                                       else solid_q[f"{part} hole {h.name} peak 3D"].label),
-                "kt": q.values[-1] / nominal, "convergence": q.label, "gci_pct": None if q.gci_fine is None else 100.0 * q.gci_fine,
+                "kt": q.values[-1] / nominal, "convergence": q.label, "gci_pct": _gci_pct(q),
                 "idealised": h.role == "string",
             })
     return {"pose": {"CD": pose[0], "DG": pose[1]}, "frame_fos": result.fos, "loads": loads,
