@@ -12,8 +12,8 @@ from pathlib import Path
 _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
-from cad import clearance, export, solids  # noqa: E402
-from cad.design import Design  # noqa: E402
+from linkfinger.cad import clearance, export, solids  # noqa: E402
+from linkfinger.cad.design import Design  # noqa: E402
 
 
 def main(repeats: int = 3) -> None:
@@ -37,7 +37,7 @@ def main(repeats: int = 3) -> None:
           f"collides={report.collides}")
 
     try:
-        from cad.printability import check_printability_in_best_orientation
+        from linkfinger.cad.printability import check_printability_in_best_orientation
     except ImportError:
         print("cad.printability not available: check skipped")
         return

@@ -17,23 +17,26 @@ TARGET_SECONDS = 60.0
 
 def main() -> int:
     t0 = time.perf_counter()
-    run = subprocess.run([sys.executable, "-m", "pipeline.cli", "converge"], cwd=ROOT, capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-m", "linkfinger.pipeline.cli.main", "converge"], cwd=ROOT, capture_output=True, text=True)
     cli_seconds = time.perf_counter() - t0
     t0 = time.perf_counter()
-    code = ("from pipeline.config import load_config; from pipeline import continuum_verification as cv; "
-            "d = cv.continuum_verification(load_config(), (33.0, 33.0)); print(cv.markdown_tables(d))")
+    code = ("from linkfinger.pipeline.config.loader import load_config; "
+            "from linkfinger.pipeline.continuum import verification as cv; "
+            "from linkfinger.pipeline.report.convergence import markdown_tables; "
+            "d = cv.continuum_verification(load_config(), (33.0, 33.0)); print(markdown_tables(cv.summary(d)))")
     cont = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True)
     cont_seconds = time.perf_counter() - t0
     t0 = time.perf_counter()
-    kt = subprocess.run([sys.executable, "-c", "from pipeline.config import load_config; from pipeline import "
-                         "continuum_verification as cv; print(cv.hole_kt_factors(load_config(), (33.0, 33.0))['fos'])"],
+    kt = subprocess.run([sys.executable, "-c", "from linkfinger.pipeline.config.loader import load_config; "
+                         "from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors; "
+                         "print(hole_kt_factors(load_config(), (33.0, 33.0))['fos'])"],
                         cwd=ROOT, capture_output=True, text=True)
     kt_seconds = time.perf_counter() - t0
     def verdict(seconds):
         return "PASS" if seconds < TARGET_SECONDS else "MISS"
 
     print(f"{'task':52s} {'seconds':>8s} {'exit':>5s}  target {TARGET_SECONDS:g} s")
-    print(f"{'linkfinger converge (python -m pipeline.cli)':52s} {cli_seconds:8.1f} {run.returncode:5d}  {verdict(cli_seconds)}")
+    print(f"{'linkfinger converge (python -m ...cli.main)':52s} {cli_seconds:8.1f} {run.returncode:5d}  {verdict(cli_seconds)}")
     print(f"{'continuum_verification (2D x3 levels, 3D prox. x3)':52s} {cont_seconds:8.1f} {cont.returncode:5d}  "
           f"{verdict(cont_seconds)}")
     print(f"{'hole_kt_factors (cold process)':52s} {kt_seconds:8.1f} {kt.returncode:5d}")

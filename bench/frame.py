@@ -42,12 +42,13 @@ peers = _load_peers()
 
 import numpy as np  # noqa: E402
 
-from cad import kinematics  # noqa: E402
-from fea import Frame  # noqa: E402
-from pipeline import finger_fea  # noqa: E402
-from pipeline.config import load_config  # noqa: E402
-from pipeline.finger_frame import build_finger_frame  # noqa: E402
-from pipeline.finger_sections import finger_sections  # noqa: E402
+from linkfinger.cad import kinematics  # noqa: E402
+from linkfinger.fea import Frame  # noqa: E402
+from linkfinger.fea import solve as fea_solve  # noqa: E402
+from linkfinger.pipeline.config.loader import load_config  # noqa: E402
+from linkfinger.pipeline.finger import load_case as finger_fea  # noqa: E402
+from linkfinger.pipeline.finger.frame import build_finger_frame  # noqa: E402
+from linkfinger.pipeline.finger.sections import finger_sections  # noqa: E402
 
 TIP = "K"
 OURS = "ours (fea, Euler)"
@@ -119,14 +120,14 @@ def finger_case(config, sections, status, repeats):
         timo_time, full = median_time(lambda: finger_fea.analyse_pose(config, sections, cd, dg), repeats)
         case = f"finger {label} (PIP {full.pip_deg:.0f}, DIP {full.dip_deg:.0f} deg)"
         frame = full.model.frame
-        ours_time, result = median_time(lambda: peers.euler_copy(frame).solve(), repeats)
+        ours_time, result = median_time(lambda: fea_solve(peers.euler_copy(frame)), repeats)
         tip = np.array([result.displacement(TIP).ux, result.displacement(TIP).uy])
         model = peers.linear_model(frame, result.slack_strings)
         check = relative(peers.solve_ours_linear(model, [TIP])[TIP], tip)
         note = (f"build Euler frame + solve; linear-model translation check {check:.1e}; "
                 f"slack strings: {', '.join(result.slack_strings) or 'none'}")
         rows.append(row(case, OURS, ours_time, ours_time, tip, tip, note=note))
-        lean_time, _ = median_time(lambda: peers.euler_copy(frame).solve(estimate_condition=False), repeats)
+        lean_time, _ = median_time(lambda: fea_solve(peers.euler_copy(frame), estimate_condition=False), repeats)
         rows.append(row(case, "ours, estimate_condition=False", lean_time, ours_time,
                         note="the same without the 1-norm condition estimate"))
         rows.append(row(case, ANALYSE_POSE, timo_time, ours_time,
@@ -159,7 +160,7 @@ def refinement_case(status, repeats, peer_limit, max_dof):
     rows, history = [], {name: [] for name in PEER_NAMES}   # peer -> [(dof, seconds)]
 
     def ours(elements, **options):
-        result = cantilever(elements).solve(**options)
+        result = fea_solve(cantilever(elements), **options)
         return np.array([result.displacement("tip").ux, result.displacement("tip").uy])
 
     for target in (d for d in DOF_TARGETS if d <= max_dof):
@@ -235,7 +236,7 @@ def sweep_case(config, sections, status, poses):
 
     reference, slack = [], []
     for cd, dg in chosen:   # which strings are taut, and our tips: untimed preparation
-        result = frame_at(cd, dg).solve()
+        result = fea_solve(frame_at(cd, dg))
         reference.append((result.displacement(TIP).ux, result.displacement(TIP).uy))
         slack.append(result.slack_strings)
 
@@ -245,7 +246,7 @@ def sweep_case(config, sections, status, poses):
         return (time.perf_counter() - start) * scale, tips
 
     def ours_one(frame, _):
-        d = frame.solve().displacement(TIP)
+        d = fea_solve(frame).displacement(TIP)
         return d.ux, d.uy
 
     frame_time, _ = loop(ours_one)

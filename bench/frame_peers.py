@@ -21,7 +21,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from fea import Frame
+from linkfinger.fea import Frame
+from linkfinger.fea.solver import solve
 
 DOFS = ("x", "y", "rz")
 
@@ -134,7 +135,7 @@ def solve_ours_linear(model: LinearModel, nodes) -> dict:
     for name, f in zip(model.names, model.force):
         if f.any():
             frame.add_nodal_load(name, *f)
-    result = frame.solve()
+    result = solve(frame)
     return {n: (result.displacement(n).ux, result.displacement(n).uy) for n in nodes}
 
 

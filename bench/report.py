@@ -45,8 +45,8 @@ def section_breakdown() -> list[tuple[str, float]]:
     start = time.perf_counter()
     import json
 
-    from pipeline import report
-    from pipeline.config import load_config
+    from linkfinger.pipeline.config.loader import load_config
+    from linkfinger.pipeline.report import document as report
 
     rows.append(("import pipeline.report and its sections", time.perf_counter() - start))
     config = load_config()

@@ -5,7 +5,7 @@ Run: python bench/sweep.py [poses]   (default 1000). Target (issue): 1000 poses 
 Prints the time of ``pipeline.finger_fea.sweep`` (one batched solve + vectorised stress recovery +
 the worst pose analysed in full), of ``analyse_pose`` per pose on a subset, their ratio and the
 largest difference between the two, and the solver alone (``solve_batch`` against a loop of
-``frame.solve()``).
+``solve(frame)``).
 """
 from __future__ import annotations
 
@@ -19,12 +19,13 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 import numpy as np  # noqa: E402
 
-from cad import kinematics  # noqa: E402
-from fea.batch import solve_batch, stack_poses  # noqa: E402
-from pipeline.config import load_config  # noqa: E402
-from pipeline.finger_fea import analyse_pose, materials, sweep  # noqa: E402
-from pipeline.finger_frame import build_finger_frame  # noqa: E402
-from pipeline.finger_sections import finger_sections  # noqa: E402
+from linkfinger.cad import kinematics  # noqa: E402
+from linkfinger.fea.batch import solve_batch, stack_poses  # noqa: E402
+from linkfinger.fea.solver import solve
+from linkfinger.pipeline.config.loader import load_config  # noqa: E402
+from linkfinger.pipeline.finger.frame import build_finger_frame  # noqa: E402
+from linkfinger.pipeline.finger.load_case import analyse_pose, materials, sweep  # noqa: E402
+from linkfinger.pipeline.finger.sections import finger_sections  # noqa: E402
 
 
 def _timed(function, *args, **kwargs):
@@ -61,15 +62,15 @@ def main(poses: int = 1000, reference: int = 50) -> None:
              for i, s in zip(chosen, singles))
     print(f"max relative difference batched vs per pose: FoS {fos:.1e}, string C-D force {cd:.1e}")
 
-    # the solver alone: batched against a loop of frame.solve()
+    # the solver alone: batched against a loop of solve(frame)
     part_material, string_material = materials(config)
     frames = [build_finger_frame(kinematics.pose(config.design.linkage, cd_, dg_), sections, config.loads,
                                  part_material, string_material, config.fea.theory).frame
               for cd_, dg_ in path[::step]]
-    _, t_loop = _timed(lambda: [f.solve() for f in frames])
+    _, t_loop = _timed(lambda: [solve(f) for f in frames])
     xy, forces = stack_poses(frames)
     _, t_batch = _timed(solve_batch, frames[0], xy, forces)
-    print(f"solver only, {len(frames)} poses: frame.solve() loop {t_loop:.3f} s, solve_batch {t_batch:.3f} s "
+    print(f"solver only, {len(frames)} poses: solve(frame) loop {t_loop:.3f} s, solve_batch {t_batch:.3f} s "
           f"(ratio {t_loop / t_batch:.1f})")
 
 

@@ -20,9 +20,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from manifold3d import Manifold
 
-from cad import kinematics, solids
-from cad import solids_profiles as prof
-from cad.params import ParameterError
+from linkfinger.cad import kinematics, solids
+from linkfinger.cad import solids_profiles as prof
+from linkfinger.cad.params import ParameterError
 
 CONTACT_TOLERANCE = 0.01  # mm
 

@@ -12,8 +12,10 @@ import numpy as np
 import shapely
 from manifold3d import CrossSection, Manifold
 
+from linkfinger.cad.errors import InputError
 
-class CutError(ValueError):
+
+class CutError(InputError):
     """A cut misses the solid or is ill-defined (one-line message)."""
 
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cad.params import ParameterError, check_fields, param
-from cad.parts import PartParams
+from linkfinger.cad.params import ParameterError, check_fields, param
+from linkfinger.cad.parts import PartParams
 
 _LINK = dict(unit="mm", gt=0.0, le=1000.0)
 _OFFSET = dict(unit="mm", ge=0.0, le=1000.0)
@@ -62,7 +62,7 @@ class Linkage:
 
     def range_of(self, name: str) -> tuple[float, float]:
         """The (shortest, longest) length of string 'CD' or 'DG', resolving automatic ends."""
-        from cad.kinematics import straight_length
+        from linkfinger.cad.kinematics import straight_length
 
         hi = getattr(self, f"{name}_max")
         hi = straight_length(self, name) if hi is None else hi
@@ -70,10 +70,10 @@ class Linkage:
         lo = hi - self.stroke if lo is None else lo
         return lo, hi
 
-    def validate(self) -> "Linkage":
+    def validate(self) -> Linkage:
         """Check every length and the derived constraints; return self so calls chain."""
         check_fields(self, "linkage")
-        from cad.kinematics import assemblable_range
+        from linkfinger.cad.kinematics import assemblable_range
 
         for name in ("CD", "DG"):
             lo, hi = self.range_of(name)
@@ -110,7 +110,7 @@ class Design:
     linkage: Linkage = Linkage()
     parts: PartParams = PartParams()
 
-    def validate(self) -> "Design":
+    def validate(self) -> Design:
         self.linkage.validate()
         self.parts.validate(self.linkage)
         return self

@@ -16,8 +16,8 @@ import numpy as np
 import trimesh
 from manifold3d import Manifold
 
-from cad import kinematics, solids
-from cad.solids_profiles import PART_FRAME, PART_NAMES
+from linkfinger.cad import kinematics, solids
+from linkfinger.cad.solids_profiles import PART_FRAME, PART_NAMES
 
 
 def to_trimesh(solid: Manifold) -> trimesh.Trimesh:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cad.params import ParameterError
+from linkfinger.cad.params import ParameterError
 
 JOINT_FREEDOM = {"revolute": 1, "prismatic": 1}
 

@@ -22,8 +22,10 @@ import numpy as np
 import trimesh
 from scipy.spatial import QhullError
 
+from linkfinger.cad.errors import InputError
 
-class OrientationError(ValueError):
+
+class OrientationError(InputError):
     """Bad argument to an orientation function."""
 
 

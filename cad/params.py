@@ -10,14 +10,16 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Iterator
 from dataclasses import MISSING, Field
-from typing import Any, Iterator
+from typing import Any
 
+from linkfinger.cad.errors import InputError
 
 TINY = 1e-9  # smallest value a strictly positive float parameter may take
 
 
-class ParameterError(ValueError):
+class ParameterError(InputError):
     """A parameter has a value outside what is allowed.
 
     The message is one line naming the parameter, the offending value and what is allowed, e.g.

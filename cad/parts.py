@@ -16,7 +16,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from cad.params import ParameterError, check_fields, param
+from linkfinger.cad.params import ParameterError, check_fields, param
 
 _MM = dict(unit="mm")
 
@@ -108,7 +108,7 @@ class PartParams:
         return diameter / 2.0 / math.cos(math.pi / segments)
 
     # ---- checks --------------------------------------------------------------------------------
-    def validate(self, linkage) -> "PartParams":
+    def validate(self, linkage) -> PartParams:
         """Range-check every field, then the geometric fits that depend on the linkage."""
         check_fields(self, "parts")
         w = self.min_wall

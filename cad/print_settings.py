@@ -5,10 +5,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cad.params import param
+from linkfinger.cad.errors import InputError
+from linkfinger.cad.params import param
 
 
-class PrintSettingsError(ValueError):
+class PrintSettingsError(InputError):
     """A PrintSettings field is outside its valid range."""
 
 

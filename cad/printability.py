@@ -23,10 +23,27 @@ import trimesh
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
-from cad.orientation import (OrientationChoice, OrientationWeights, build_volume_ratio, choose_orientation,
-                             first_layer_area, overhang_mask, posed, support_volume)
-from cad.print_settings import PrintSettings, PrintSettingsError, _require_range  # noqa: F401 (re-exported)
-from cad.wall_thickness import WallThickness, measure_wall_thickness, ray_intersector  # noqa: F401 (re-exported)
+from linkfinger.cad.errors import InputError
+from linkfinger.cad.orientation import (
+    OrientationChoice,
+    OrientationWeights,
+    build_volume_ratio,
+    choose_orientation,
+    first_layer_area,
+    overhang_mask,
+    posed,
+    support_volume,
+)
+from linkfinger.cad.print_settings import (  # noqa: F401 (re-exported)
+    PrintSettings,
+    PrintSettingsError,
+    _require_range,
+)
+from linkfinger.cad.wall_thickness import (  # noqa: F401 (re-exported)
+    WallThickness,
+    measure_wall_thickness,
+    ray_intersector,
+)
 
 #: A face is degenerate when two of its vertex indices coincide or its height (2 x area / longest
 #: edge) is below this: 1 nm is far below any printable feature yet well above float64 rounding
@@ -34,7 +51,7 @@ from cad.wall_thickness import WallThickness, measure_wall_thickness, ray_inters
 DEGENERATE_HEIGHT = 1e-6
 
 
-class MeshInputError(ValueError):
+class MeshInputError(InputError):
     """The object handed to a check is not a usable triangle mesh."""
 
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import math
 import os
 import re
-import signal
 import shutil
+import signal
 import subprocess
 import tempfile
 from dataclasses import asdict, dataclass
@@ -20,12 +20,13 @@ from pathlib import Path
 
 import trimesh
 
-from cad.print_settings import PrintSettings
+from linkfinger.cad.errors import InputError
+from linkfinger.cad.print_settings import PrintSettings
 
 EXECUTABLE = "prusa-slicer"
 
 
-class SlicerError(ValueError):
+class SlicerError(InputError):
     """Bad argument to the slicer wrapper."""
 
 

@@ -31,10 +31,9 @@ from functools import lru_cache
 import numpy as np
 from manifold3d import CrossSection, Manifold, OpType
 
-from cad import solids_profiles as prof
-from cad.params import ParameterError
-from cad.solids_profiles import PART_FRAME, PART_NAMES  # noqa: F401  (re-exported)
-
+from linkfinger.cad import solids_profiles as prof
+from linkfinger.cad.params import ParameterError
+from linkfinger.cad.solids_profiles import PART_FRAME, PART_NAMES  # noqa: F401  (re-exported)
 
 EDGE_TOLERANCE = 1e-5  # mm; far below print resolution, far above float32 rounding at 100 mm
 
@@ -190,8 +189,3 @@ def _hole_solid(hole: Hole, design, n: int) -> Manifold:
 def placed(solid: Manifold, transform: np.ndarray) -> Manifold:
     """``solid`` moved by a 4x4 homogeneous transform (e.g. from kinematics.frames)."""
     return solid.transform(np.asarray(transform, dtype=float)[:3, :])
-
-
-
-# the FEA-facing cuts live in their own module; re-exported so cad.solids is the one entry point
-from cad.solids_sections import Section, SideProfile, cross_sections, side_profile  # noqa: E402,F401

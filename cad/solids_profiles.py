@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from manifold3d import CrossSection, FillRule, JoinType, OpType
 
-from cad import kinematics
+from linkfinger.cad import kinematics
 
 PART_NAMES = ("proximal", "intermediate", "distal")
 PART_FRAME = {"proximal": 0, "intermediate": 1, "distal": 2}
@@ -167,6 +167,6 @@ def _hull(points: np.ndarray) -> np.ndarray:
 
 
 def _bad_part(part):
-    from cad.params import ParameterError
+    from linkfinger.cad.params import ParameterError
 
     return ParameterError("part", part, "must be one of " + ", ".join(repr(p) for p in PART_NAMES))

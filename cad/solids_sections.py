@@ -17,9 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 from manifold3d import CrossSection, FillRule
 
-from cad import solids
-from cad.params import ParameterError
-
+from linkfinger.cad import solids
+from linkfinger.cad.params import ParameterError
 
 # projecting overlapping layers leaves slits of ~1e-9 mm^2 where their outlines meet; no real hole
 # of a printable part is that small

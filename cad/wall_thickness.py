@@ -6,7 +6,8 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from cad.print_settings import _require_range
+from linkfinger.cad.errors import InputError
+from linkfinger.cad.print_settings import _require_range
 
 #: Wall-thickness rays start this far inside the surface so they cannot hit their own face; the
 #: offset is added back to the measured distance.
@@ -42,7 +43,7 @@ def measure_wall_thickness(mesh: trimesh.Trimesh, limit: float, samples_per_mm2:
     divided by the face's point count, so ``thin_area`` is an area-weighted estimate.
     """
     if not isinstance(mesh, trimesh.Trimesh) or len(mesh.faces) == 0:
-        raise ValueError(f"mesh = {type(mesh).__name__} must be a trimesh.Trimesh with at least one face")
+        raise InputError(f"mesh = {type(mesh).__name__} must be a trimesh.Trimesh with at least one face")
     _require_range("limit", limit, 0.0, 1e3)
     _require_range("samples_per_mm2", samples_per_mm2, 0.0, 1e4)
     _require_range("max_samples", max_samples, 1, 10_000_000, integer=True)

@@ -1,12 +1,36 @@
 """General 2D frame FEA (knows nothing about fingers): build a :class:`Frame`, call ``solve``."""
 
-from fea.errors import (EquilibriumError, FrameError, FrameInputError, MechanismError,
-                        StringIterationError)
-from fea.frame_toml import FrameDefinition, load_frame, loads_frame, result_to_dict
-from fea.model import CompiledFrame, Frame, Member, MemberLoad, NodalLoad, Node
-from fea.results import (Conditioning, Displacement, EndForces, Equilibrium, FrameResult,
-                         MemberForces, Reaction)
-from fea.solver import solve
+from linkfinger.fea.errors import (
+                        EquilibriumError,
+                        FrameError,
+                        FrameInputError,
+                        MechanismError,
+                        StringIterationError,
+)
+from linkfinger.fea.frame_toml import (
+                        FrameDefinition,
+                        load_frame,
+                        loads_frame,
+                        result_to_dict,
+)
+from linkfinger.fea.model import (
+                        CompiledFrame,
+                        Frame,
+                        Member,
+                        MemberLoad,
+                        NodalLoad,
+                        Node,
+)
+from linkfinger.fea.results import (
+                        Conditioning,
+                        Displacement,
+                        EndForces,
+                        Equilibrium,
+                        FrameResult,
+                        MemberForces,
+                        Reaction,
+)
+from linkfinger.fea.solver import solve
 
 __all__ = [
     "CompiledFrame", "Conditioning", "Displacement", "EndForces", "Equilibrium", "EquilibriumError",

@@ -9,7 +9,7 @@ stacked dense ``linalg.solve`` on (1000, m, m) and 0.3-0.4 s for SuperLU orderin
 matrix itself (COLAMD).  The tension-only active set
 iterates on all poses together, each pose with its own set, re-solving only the poses whose set
 changed.  The mathematics is :mod:`fea.solver`'s (same elements, chain condensation, Jacobi
-scaling, extended-precision refinement, mechanism test), so each pose equals ``frame.solve()``
+scaling, extended-precision refinement, mechanism test), so each pose equals ``solve(frame)``
 of that pose to round-off.
 """
 
@@ -21,11 +21,16 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from fea import elements as el
-from fea import solver as fs
-from fea.errors import EquilibriumError, FrameInputError, MechanismError, StringIterationError
-from fea.model import DOF_NAMES, Frame, material_moduli
-from fea.batch_result import BatchResult, stack_poses  # noqa: F401  (stack_poses re-exported)
+from linkfinger.fea import elements as el
+from linkfinger.fea import solver as fs
+from linkfinger.fea.batch_result import BatchResult, stack_poses  # noqa: F401  (stack_poses re-exported)
+from linkfinger.fea.errors import (
+    EquilibriumError,
+    FrameInputError,
+    MechanismError,
+    StringIterationError,
+)
+from linkfinger.fea.model import DOF_NAMES, Frame, material_moduli
 
 
 # ---------------------------------------------------------------------------------------
@@ -321,7 +326,7 @@ def _equilibrium(xy, forces, reactions, internal_scale=0.0):
 
 
 def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = True, refinement_steps: int = 2,
-                max_string_iterations: int | None = None, equilibrium_tol: float = 1e-9) -> "BatchResult":
+                max_string_iterations: int | None = None, equilibrium_tol: float = 1e-9) -> BatchResult:
     """Linear static solution of ``frame``'s topology at P poses.
 
     xy: (P, n_nodes, 2) node coordinates in the order of ``frame.nodes``; nodal_forces:
@@ -337,7 +342,7 @@ def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = 
     if cf.load_beam.size:
         raise NotImplementedError(
             f"solve_batch takes nodal loads only, but the template has {cf.load_beam.size} member point load(s) "
-            f"(first on '{frame.member_loads[0].element}'): split the beam at the load or use frame.solve()")
+            f"(first on '{frame.member_loads[0].element}'): split the beam at the load or use solve(frame)")
     n, na = len(cf.node_names), len(cf.axial_names)
     if n == 0:
         raise MechanismError("frame has no nodes")

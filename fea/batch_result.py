@@ -7,9 +7,9 @@ from functools import cached_property
 
 import numpy as np
 
-from fea import elements as el
-from fea.errors import FrameInputError
-from fea.results import Conditioning, Equilibrium, FrameResult, MemberForces
+from linkfinger.fea import elements as el
+from linkfinger.fea.errors import FrameInputError
+from linkfinger.fea.results import Conditioning, Equilibrium, FrameResult, MemberForces
 
 
 @dataclass(repr=False)

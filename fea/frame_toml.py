@@ -87,8 +87,8 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from fea.errors import FrameInputError
-from fea.model import Frame
+from linkfinger.fea.errors import FrameInputError
+from linkfinger.fea.model import Frame
 
 TABLES = ("model", "material", "section", "node", "element", "load")
 MODEL_KEYS = ("theory",)
@@ -205,7 +205,7 @@ def _section(where, table):
         if extra:
             raise FrameInputError(f"{where}: give either 'polygon' or A/I/depth, not both (also got '{extra[0]}')")
         try:
-            from fea.sections import polygon_section
+            from linkfinger.fea.sections import polygon_section
         except ImportError as error:
             raise FrameInputError(f"{where}: polygon sections need fea.sections.polygon_section ({error})") from None
         try:

@@ -13,6 +13,8 @@ import difflib
 import math
 from dataclasses import dataclass, fields, replace
 
+from .errors import InputError, InputTypeError
+
 __all__ = ["Material", "MATERIALS", "material", "material_names"]
 
 
@@ -34,11 +36,11 @@ class Material:
         _check_positive_finite("density", self.density, "g/cm^3")
         nu = _as_float("nu", self.nu)
         if not (0.0 <= nu < 0.5):
-            raise ValueError(
+            raise InputError(
                 f"nu = {self.nu!r} is out of range: Poisson's ratio must satisfy 0 <= nu < 0.5"
             )
         if self.uts < self.yield_strength:
-            raise ValueError(
+            raise InputError(
                 f"uts = {self.uts!r} MPa is below yield_strength = {self.yield_strength!r} MPa: "
                 "uts must be >= yield_strength"
             )
@@ -51,14 +53,14 @@ class Material:
 
 def _as_float(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise TypeError(f"{name} = {value!r} must be a real number")
+        raise InputTypeError(f"{name} = {value!r} must be a real number")
     return float(value)
 
 
 def _check_positive_finite(name: str, value: object, unit: str) -> None:
     v = _as_float(name, value)
     if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{name} = {value!r} {unit} is out of range: must be finite and > 0")
+        raise InputError(f"{name} = {value!r} {unit} is out of range: must be finite and > 0")
 
 
 # Sources (typical datasheet values; check against the filament actually used):
@@ -107,12 +109,12 @@ def material(name: str = "PLA", **overrides: float) -> Material:
     if key is None:
         close = difflib.get_close_matches(str(name).lower(), list(by_lower), n=1, cutoff=0.3)
         hint = f"; did you mean {by_lower[close[0]]!r}?" if close else ""
-        raise ValueError(
+        raise InputError(
             f"material name = {name!r} is unknown: valid names are {', '.join(MATERIALS)}{hint}"
         )
     unknown = sorted(set(overrides) - set(_OVERRIDABLE))
     if unknown:
-        raise ValueError(
+        raise InputError(
             f"material override {unknown[0]!r} is unknown: valid overrides are "
             f"{', '.join(_OVERRIDABLE)}"
         )

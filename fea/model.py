@@ -1,4 +1,4 @@
-"""A 2D frame as data: nodes, members, supports and loads; ``Frame.solve()`` runs the solver.
+"""A 2D frame as data: nodes, members, supports and loads; ``fea.solve(frame)`` solves it.
 
 Units: mm, N, MPa.  Each node has three DOFs (ux, uy, rz).  Member kinds:
 
@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fea.errors import FrameInputError
+from linkfinger.fea.errors import FrameInputError
 
 DOF_NAMES = ("x", "y", "rz")
 THEORIES = ("timoshenko", "euler")
@@ -240,15 +240,9 @@ class Frame:
         a, b = self.nodes[member.start], self.nodes[member.end]
         return math.hypot(b.x - a.x, b.y - a.y)
 
-    def compile(self) -> "CompiledFrame":
+    def compile(self) -> CompiledFrame:
         """The frame as numpy arrays (what the solver works on)."""
         return CompiledFrame.from_frame(self)
-
-    def solve(self, **options):
-        """Solve the frame; options are those of :func:`fea.solver.solve`."""
-        from fea.solver import solve
-
-        return solve(self, **options)
 
     # ---- helpers ------------------------------------------------------------------------
     def _validate_beam_data(self, section, material, owner):
@@ -311,7 +305,7 @@ class CompiledFrame:
         return length, d[:, 0] / length, d[:, 1] / length
 
     @classmethod
-    def from_frame(cls, frame: Frame) -> "CompiledFrame":
+    def from_frame(cls, frame: Frame) -> CompiledFrame:
         names = list(frame.nodes)
         index = {name: i for i, name in enumerate(names)}
         nodes = list(frame.nodes.values())

@@ -14,8 +14,8 @@ from typing import NamedTuple
 
 import numpy as np
 
-from fea import elements as el
-from fea.errors import FrameInputError
+from linkfinger.fea import elements as el
+from linkfinger.fea.errors import FrameInputError
 
 
 class Displacement(NamedTuple):

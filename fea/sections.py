@@ -30,6 +30,8 @@ import numpy as np
 import shapely
 from scipy import integrate
 
+from .errors import InputError, InputTypeError
+
 __all__ = [
     "Section", "polygon_section", "compound_section", "rectangle", "hollow_rectangle", "i_beam", "circle",
     "hollow_circle", "from_properties",
@@ -59,10 +61,10 @@ class Section:
         for name in ("A", "I", "depth"):
             _positive(name, getattr(self, name))
         if not (isinstance(self.kappa, numbers.Real) and 0.0 < self.kappa <= 1.0):
-            raise ValueError(f"kappa = {self.kappa!r} is out of range: must be 0 < kappa <= 1")
+            raise InputError(f"kappa = {self.kappa!r} is out of range: must be 0 < kappa <= 1")
         if not (self.y_bottom < 0.0 < self.y_top
                 and math.isclose(self.y_top - self.y_bottom, self.depth, rel_tol=1e-9)):
-            raise ValueError(
+            raise InputError(
                 f"y_top = {self.y_top!r}, y_bottom = {self.y_bottom!r} are inconsistent: need "
                 f"y_bottom < 0 < y_top and y_top - y_bottom = depth = {self.depth!r}")
 
@@ -106,7 +108,7 @@ class Section:
 
     def _shape_or_raise(self, what: str):
         if self.shape is None:
-            raise ValueError(
+            raise InputError(
                 f"section {self.name!r} was given by its properties only: {what}(y) is unknown; "
                 "build it with polygon_section() or a shape constructor to get it"
             )
@@ -236,10 +238,10 @@ def _sqrt_pos(x):
 
 def _positive(name: str, value: object) -> float:
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise TypeError(f"{name} = {value!r} must be a real number (mm)")
+        raise InputTypeError(f"{name} = {value!r} must be a real number (mm)")
     v = float(value)
     if not (math.isfinite(v) and v > 0.0):
-        raise ValueError(f"{name} = {v!r} is out of range: must be finite and > 0")
+        raise InputError(f"{name} = {v!r} is out of range: must be finite and > 0")
     return v
 
 
@@ -247,15 +249,15 @@ def _ring(label: str, points) -> np.ndarray:
     try:
         ring = np.asarray(points, dtype=float)
     except (TypeError, ValueError) as exc:
-        raise ValueError(f"{label} must be a sequence of (x, y) points in mm: {exc}") from None
+        raise InputError(f"{label} must be a sequence of (x, y) points in mm: {exc}") from None
     if ring.ndim != 2 or ring.shape[1] != 2:
-        raise ValueError(f"{label} has shape {ring.shape}: expected (n, 2) points (x, y), n >= 3")
+        raise InputError(f"{label} has shape {ring.shape}: expected (n, 2) points (x, y), n >= 3")
     if not np.all(np.isfinite(ring)):
-        raise ValueError(f"{label} contains non-finite coordinates: all must be finite (mm)")
+        raise InputError(f"{label} contains non-finite coordinates: all must be finite (mm)")
     keep = np.any(ring != np.roll(ring, 1, axis=0), axis=1)  # drop repeats and closing point
     ring = ring[keep] if keep.any() else ring[:1]
     if ring.shape[0] < 3:
-        raise ValueError(f"{label} has {ring.shape[0]} distinct points: a ring needs at least 3")
+        raise InputError(f"{label} has {ring.shape[0]} distinct points: a ring needs at least 3")
     return ring
 
 
@@ -287,7 +289,7 @@ def compound_section(polygons, name: str = "compound") -> Section:
     (e.g. the two prongs of a fork cut across): widths, areas and Q add at each height."""
     polygons = list(polygons)
     if not polygons:
-        raise ValueError(f"section {name!r} has no polygons: need at least one (outer, holes)")
+        raise InputError(f"section {name!r} has no polygons: need at least one (outer, holes)")
     all_rings, shapes = [], []
     for k, (outer, holes) in enumerate(polygons):
         label = name if len(polygons) == 1 else f"{name}[{k}]"
@@ -296,22 +298,22 @@ def compound_section(polygons, name: str = "compound") -> Section:
         span = float(np.ptp(np.vstack(rings), axis=0).max())
         hull_area = shapely.MultiPoint(rings[0]).convex_hull.area
         if hull_area <= 1e-12 * span**2:
-            raise ValueError(f"polygon {label!r} has outer area {hull_area:.3g} mm^2 (collinear points): "
+            raise InputError(f"polygon {label!r} has outer area {hull_area:.3g} mm^2 (collinear points): "
                              f"must be > 1e-12 * extent^2 = {1e-12 * span**2:.3g} mm^2")
         if not poly.is_valid:
-            raise ValueError(
+            raise InputError(
                 f"polygon {label!r} is invalid ({shapely.is_valid_reason(poly)}): the outer "
                 "ring must not cross itself and holes must lie inside it without overlapping"
             )
         if poly.area <= 1e-12 * span**2:
-            raise ValueError(f"polygon {label!r} has area {poly.area:.3g} mm^2 after removing holes: "
+            raise InputError(f"polygon {label!r} has area {poly.area:.3g} mm^2 after removing holes: "
                              "must be > 0")
         all_rings.append(rings)
         shapes.append(poly)
     if len(shapes) > 1:
         union = shapely.unary_union(shapes)
         if not np.isclose(union.area, sum(p.area for p in shapes), rtol=1e-9):
-            raise ValueError(f"section {name!r}: its polygons overlap; they must be disjoint")
+            raise InputError(f"section {name!r}: its polygons overlap; they must be disjoint")
     oriented = [r if (_signed_area(r) > 0) == (i == 0) else r[::-1]
                 for rings in all_rings for i, r in enumerate(rings)]
     start = np.vstack(oriented)
@@ -325,7 +327,7 @@ def compound_section(polygons, name: str = "compound") -> Section:
     gap = np.flatnonzero((shape.b_lo <= 0.0) & (shape.b_hi <= 0.0))
     if gap.size:
         y0, y1 = shape.heights[gap[0]], shape.heights[gap[0] + 1]
-        raise ValueError(
+        raise InputError(
             f"section {name!r} is not connected across its depth (zero width between y = {y0:.4g} "
             f"and {y1:.4g} mm from the centroid): its parts cannot bend as one beam section"
         )
@@ -350,9 +352,9 @@ def hollow_rectangle(b: float, h: float, t_side: float, t_top: float | None = No
     b, h, t_side = _positive("b", b), _positive("h", h), _positive("t_side", t_side)
     t_top = t_side if t_top is None else _positive("t_top", t_top)
     if 2 * t_side >= b:
-        raise ValueError(f"t_side = {t_side!r} is out of range: must be < b/2 = {b / 2:g}")
+        raise InputError(f"t_side = {t_side!r} is out of range: must be < b/2 = {b / 2:g}")
     if 2 * t_top >= h:
-        raise ValueError(f"t_top = {t_top!r} is out of range: must be < h/2 = {h / 2:g}")
+        raise InputError(f"t_top = {t_top!r} is out of range: must be < h/2 = {h / 2:g}")
     bi, hi = b - 2 * t_side, h - 2 * t_top
     outer = [(-b / 2, -h / 2), (b / 2, -h / 2), (b / 2, h / 2), (-b / 2, h / 2)]
     hole = [(-bi / 2, -hi / 2), (bi / 2, -hi / 2), (bi / 2, hi / 2), (-bi / 2, hi / 2)]
@@ -365,9 +367,9 @@ def i_beam(b_flange: float, h: float, t_flange: float, t_web: float,
     b, h = _positive("b_flange", b_flange), _positive("h", h)
     tf, tw = _positive("t_flange", t_flange), _positive("t_web", t_web)
     if 2 * tf >= h:
-        raise ValueError(f"t_flange = {tf!r} is out of range: must be < h/2 = {h / 2:g}")
+        raise InputError(f"t_flange = {tf!r} is out of range: must be < h/2 = {h / 2:g}")
     if tw >= b:
-        raise ValueError(f"t_web = {tw!r} is out of range: must be < b_flange = {b:g}")
+        raise InputError(f"t_web = {tw!r} is out of range: must be < b_flange = {b:g}")
     yf, xw, xb = h / 2 - tf, tw / 2, b / 2
     pts = [(-xb, -h / 2), (xb, -h / 2), (xb, -yf), (xw, -yf), (xw, yf), (xb, yf), (xb, h / 2),
            (-xb, h / 2), (-xb, yf), (-xw, yf), (-xw, -yf), (-xb, -yf)]
@@ -383,7 +385,7 @@ def hollow_circle(d_outer: float, d_inner: float, name: str | None = None) -> Se
     """Circular tube (exact); d_inner = 0 gives the solid circle."""
     R = _positive("d_outer", d_outer) / 2
     if not (isinstance(d_inner, numbers.Real) and 0.0 <= d_inner < d_outer):
-        raise ValueError(f"d_inner = {d_inner!r} is out of range: must be 0 <= d_inner < "
+        raise InputError(f"d_inner = {d_inner!r} is out of range: must be 0 <= d_inner < "
                          f"d_outer = {d_outer:g}")
     r = float(d_inner) / 2
     shape = _AnnulusShape(R, r)
@@ -401,12 +403,12 @@ def from_properties(A: float, I: float, depth: float, kappa: float = 5 / 6,
     A, I, depth = _positive("A", A), _positive("I", I), _positive("depth", depth)
     y_top = depth / 2 if y_top is None else float(y_top)
     if not (0.0 < y_top < depth):
-        raise ValueError(f"y_top = {y_top!r} is out of range: must be 0 < y_top < depth = "
+        raise InputError(f"y_top = {y_top!r} is out of range: must be 0 < y_top < depth = "
                          f"{depth:g}")
     y_bottom = y_top - depth
     largest = A * y_top * -y_bottom  # all area lumped at the two extreme fibres
     if I > largest:
-        raise ValueError(f"I = {I!r} mm^4 is out of range: cannot exceed A * y_top * |y_bottom| "
+        raise InputError(f"I = {I!r} mm^4 is out of range: cannot exceed A * y_top * |y_bottom| "
                          f"= {largest:.6g} mm^4 for this A, depth and y_top")
     return Section(name=name, A=A, I=I, depth=depth, kappa=float(kappa), y_top=y_top,
                    y_bottom=y_bottom)

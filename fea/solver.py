@@ -18,10 +18,15 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.sparse.csgraph import connected_components
 
-from fea import elements as el
-from fea.errors import EquilibriumError, FrameInputError, MechanismError, StringIterationError
-from fea.model import DOF_NAMES, CompiledFrame, Frame
-from fea.results import Conditioning, FrameResult, equilibrium_of
+from linkfinger.fea import elements as el
+from linkfinger.fea.errors import (
+    EquilibriumError,
+    FrameInputError,
+    MechanismError,
+    StringIterationError,
+)
+from linkfinger.fea.model import DOF_NAMES, CompiledFrame, Frame
+from linkfinger.fea.results import Conditioning, FrameResult, equilibrium_of
 
 COLLINEAR_TOL = 1e-10
 MECHANISM_TOL = 1e-15   # Rayleigh quotient of the scaled (unit-diagonal) stiffness

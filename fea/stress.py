@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .errors import InputError
 from .sections import Section
 
 __all__ = ["VonMisesResult", "section_stresses", "sample_heights", "max_von_mises",
@@ -53,18 +54,18 @@ def _stations(**forces) -> list[np.ndarray]:
     for name, value in forces.items():
         a = np.atleast_1d(np.asarray(value, dtype=float))
         if a.ndim != 1:
-            raise ValueError(f"{name} has shape {a.shape}: expected a scalar or a 1-D array "
+            raise InputError(f"{name} has shape {a.shape}: expected a scalar or a 1-D array "
                              "of stations")
         bad = np.nonzero(~np.isfinite(a))[0]
         if bad.size:
-            raise ValueError(f"{name}[{bad[0]}] = {float(a[bad[0]])!r}: internal forces must "
+            raise InputError(f"{name}[{bad[0]}] = {float(a[bad[0]])!r}: internal forces must "
                              "be finite")
         arrays.append(a)
     try:
         return list(np.broadcast_arrays(*arrays))
     except ValueError:
         shapes = ", ".join(f"{k}: {a.shape}" for k, a in zip(forces, arrays))
-        raise ValueError(f"station arrays have different lengths ({shapes}): they must match "
+        raise InputError(f"station arrays have different lengths ({shapes}): they must match "
                          "or be scalars") from None
 
 
@@ -75,7 +76,7 @@ def section_stresses(section: Section, N, V, M, y):
     outside = (y < section.y_bottom) | (y > section.y_top)
     if np.any(outside):
         bad = float(y[outside].flat[0])
-        raise ValueError(f"y = {bad!r} mm is outside the section: must be within "
+        raise InputError(f"y = {bad!r} mm is outside the section: must be within "
                          f"[{section.y_bottom:g}, {section.y_top:g}] mm from the centroid")
     N, V, M = (np.asarray(f, dtype=float) for f in (N, V, M))
     sigma = N / section.A - M * y / section.I
@@ -87,7 +88,7 @@ def sample_heights(section: Section, n_uniform: int = 401) -> np.ndarray:
     """Sorted heights for maximising over the depth: a uniform grid plus the extreme fibres,
     the centroid and every height where b(y) kinks or jumps."""
     if not (isinstance(n_uniform, (int, np.integer)) and n_uniform >= 2):
-        raise ValueError(f"n_uniform = {n_uniform!r} is out of range: must be an integer >= 2")
+        raise InputError(f"n_uniform = {n_uniform!r} is out of range: must be an integer >= 2")
     grid = np.linspace(section.y_bottom, section.y_top, int(n_uniform))
     return np.unique(np.concatenate([grid, section.critical_heights()]))
 
@@ -170,12 +171,12 @@ def safety_factor(yield_strength, von_mises):
     """Factor of safety yield / sigma_vm (vectorised); inf where the stress is zero."""
     ys = float(yield_strength)
     if not (math.isfinite(ys) and ys > 0.0):
-        raise ValueError(f"yield_strength = {yield_strength!r} MPa is out of range: must be "
+        raise InputError(f"yield_strength = {yield_strength!r} MPa is out of range: must be "
                          "finite and > 0")
     s = np.asarray(von_mises, dtype=float)
     bad = ~np.isfinite(s) | (s < 0.0)
     if np.any(bad):
-        raise ValueError(f"von_mises = {float(s[bad].flat[0])!r} MPa is out of range: stresses "
+        raise InputError(f"von_mises = {float(s[bad].flat[0])!r} MPa is out of range: stresses "
                          "must be finite and >= 0")
     with np.errstate(divide="ignore"):
         fos = np.where(s > 0.0, ys / np.where(s > 0.0, s, 1.0), np.inf)

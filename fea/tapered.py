@@ -21,6 +21,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .errors import InputError
+
 # |slope difference| below which the faces count as parallel: the wedge fields' force and moment
 # parts grow like 1/spread and cancel, losing log10(1/spread) digits, while the flexure formula's
 # error there is O(spread)
@@ -75,11 +77,11 @@ def wedge_fibre_stresses(x: float, y_top: float, slope_top: float, y_bottom: flo
     """
     values = (x, y_top, slope_top, y_bottom, slope_bottom, N, S, M, thickness)
     if not all(math.isfinite(v) for v in values):
-        raise ValueError(f"wedge_fibre_stresses arguments={values!r} are invalid: must all be finite")
+        raise InputError(f"wedge_fibre_stresses arguments={values!r} are invalid: must all be finite")
     if not y_top > y_bottom:
-        raise ValueError(f"y_top={y_top!r} mm is invalid: must be > y_bottom={y_bottom!r} mm")
+        raise InputError(f"y_top={y_top!r} mm is invalid: must be > y_bottom={y_bottom!r} mm")
     if not thickness > 0:
-        raise ValueError(f"thickness={thickness!r} mm is invalid: must be > 0")
+        raise InputError(f"thickness={thickness!r} mm is invalid: must be > 0")
     n, s, m = N / thickness, S / thickness, M / thickness  # per unit thickness
     depth = y_top - y_bottom
     spread = slope_top - slope_bottom

@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from pipeline.continuum_verification import hole_kt_factors
-from pipeline.fea_report import run_fea
-from pipeline.parts_report import failure_reasons, readiness
-from pipeline.progress import progress_bar
+from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+from linkfinger.pipeline.finger.load_case import run_fea
+from linkfinger.pipeline.parts.readiness import failure_reasons, readiness
+from linkfinger.pipeline.progress import progress_bar
 
 
 def run_gate(config, progress: bool = True) -> dict:

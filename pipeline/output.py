@@ -12,8 +12,10 @@ import os
 import tempfile
 from pathlib import Path
 
+from linkfinger.pipeline.errors import InputError
 
-class OutputError(OSError):
+
+class OutputError(InputError):
     """An output location cannot be created or written (one-line message)."""
 
 

@@ -5,11 +5,11 @@ import dataclasses
 import numpy as np
 import pytest
 
-from cad import clearance, solids
-from cad import solids_profiles as prof
-from cad.design import Design
-from cad.params import ParameterError
-from cad.parts import PartParams
+from linkfinger.cad import clearance, solids
+from linkfinger.cad import solids_profiles as prof
+from linkfinger.cad.design import Design
+from linkfinger.cad.params import ParameterError
+from linkfinger.cad.parts import PartParams
 
 DESIGN = Design()
 

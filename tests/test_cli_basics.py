@@ -5,7 +5,7 @@ import subprocess
 
 import pytest
 
-from pipeline.cli import main
+from linkfinger.pipeline.cli.main import main
 
 
 def run(*args):

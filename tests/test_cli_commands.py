@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import trimesh
 
-from pipeline.cli import main
+from linkfinger.pipeline.cli.main import main
 
 CONFIGS = Path(__file__).parent / "configs"
 

@@ -4,9 +4,9 @@ import tomllib
 
 import pytest
 
-from cad.design import Linkage
-from cad.params import ParameterError
-from pipeline.config import (
+from linkfinger.cad.design import Linkage
+from linkfinger.cad.params import ParameterError
+from linkfinger.pipeline.config.loader import (
     Config,
     ConfigError,
     default_toml,
@@ -111,7 +111,7 @@ def test_default_file_round_trips_and_is_commented():
     assert data["linkage"]["AB"] == 40.0
     assert "# proximal bone" in text
     # reading the written file back gives the defaults exactly
-    from pipeline.config import apply_mapping
+    from linkfinger.pipeline.config.loader import apply_mapping
 
     assert to_mapping(apply_mapping(Config(), data).validate()) == to_mapping(Config())
 

@@ -12,7 +12,7 @@ from scipy.integrate import quad
 from skfem import Basis, ElementTetP2, ElementTriP2, ElementVector, MeshTet, asm
 from skfem.models.elasticity import lame_parameters, linear_elasticity, plane_stress
 
-from fea.continuum import (
+from linkfinger.fea.continuum import (
     BearingLoad,
     Circle,
     CylinderBearingLoad,
@@ -24,16 +24,16 @@ from fea.continuum import (
     PinnedHole,
     PointSupport,
     Refinement,
+    boundary2d,
     load_surface,
     mesh_polygon,
     solve_plane_stress,
     solve_solid,
     tetrahedralize_surface,
 )
-from fea.continuum import boundary2d
-from fea.continuum.assembly import assemble_stiffness
-from fea.continuum.plane_stress import p2_basis as p2_basis_2d
-from fea.continuum.solid3d import p2_basis as p2_basis_3d
+from linkfinger.fea.continuum.assembly import assemble_stiffness
+from linkfinger.fea.continuum.plane_stress import p2_basis as p2_basis_2d
+from linkfinger.fea.continuum.solid3d import p2_basis as p2_basis_3d
 
 PLA = IsotropicMaterial(E=3500.0, nu=0.36)
 

@@ -8,11 +8,11 @@ import meshio
 import numpy as np
 import pytest
 
-from pipeline import continuum_plane as plane
-from pipeline import continuum_sag as sag
-from pipeline import continuum_stations as st
-from pipeline import continuum_verification as cv
-from pipeline.config import load_config
+from linkfinger.pipeline.config.loader import load_config
+from linkfinger.pipeline.continuum import hole_kt, plane, sag
+from linkfinger.pipeline.continuum import loads as continuum_loads
+from linkfinger.pipeline.continuum import stations as st
+from linkfinger.pipeline.continuum import verification as cv
 
 POSE = (33.0, 33.0)  # full flexion: the default design's worst pose
 
@@ -20,7 +20,7 @@ POSE = (33.0, 33.0)  # full flexion: the default design's worst pose
 @pytest.fixture(scope="module")
 def state():
     config = load_config()
-    result, frame_result, loads = cv.frame_state(config, POSE)
+    result, frame_result, loads = continuum_loads.frame_state(config, POSE)
     return config, result, frame_result, loads
 
 
@@ -40,16 +40,16 @@ def test_part_loads_balance_and_match_the_frame(state):
 
 def test_plane_model_supports_carry_nothing_and_holes_concentrate(state):
     config, _, _, loads = state
-    material = cv._material(config)
+    material = continuum_loads.part_material(config)
     for part in ("proximal", "distal"):
         geometry = plane.plane_geometry(config.design, part)
-        res = plane.solve_part(config.design, geometry, loads[part], material, cv.H_GATE)
+        res = plane.solve_part(config.design, geometry, loads[part], material, hole_kt.H_GATE)
         largest = max(p.magnitude for p in loads[part].loads)
         for name, (rx, ry) in res.reactions.items():
             assert math.hypot(rx, ry) < 1e-6 * largest, (part, name)
-        for hole, p in cv._loaded_holes(geometry, loads[part]):
-            peak = res.peak_von_mises(hole.center, hole.radius + cv.PEAK_RING).value
-            assert peak / cv.nominal_stress(hole, p.magnitude, geometry.thickness) > 1.0, (part, hole.name)
+        for hole, p in plane.loaded_holes(geometry, loads[part]):
+            peak = res.peak_von_mises(hole.center, hole.radius + plane.PEAK_RING).value
+            assert peak / plane.nominal_stress(hole, p.magnitude, geometry.thickness) > 1.0, (part, hole.name)
 
 
 def test_sag_ignores_rigid_body_motion_and_sees_bending():
@@ -62,7 +62,7 @@ def test_sag_ignores_rigid_body_motion_and_sees_bending():
 
 def test_stations_keep_clear_of_loads_and_of_forks():
     design = load_config().design
-    from cad import solids
+    from linkfinger.cad import solids, solids_sections
 
     for part in ("proximal", "intermediate", "distal"):
         stations = st.stations(design, part)
@@ -75,7 +75,7 @@ def test_stations_keep_clear_of_loads_and_of_forks():
             if s.solid_comparable:  # a full width of bone on both sides, far from any slot
                 lag = st.SHEAR_LAG_WIDTHS * design.parts.width
                 for dx in (-lag, lag):
-                    (cut,) = solids.cross_sections(design, part, [s.x + 0.999 * dx])
+                    (cut,) = solids_sections.cross_sections(design, part, [s.x + 0.999 * dx])
                     spans = [r.outer[:, 1].max() - r.outer[:, 1].min() for r in cut.regions]
                     assert max(spans) >= design.parts.width - 1e-6, (part, s, dx)
     # the proximal bone (40 mm, 12 deep) has a stretch comparable in 3D; the distal is stubby
@@ -88,11 +88,11 @@ def test_plane_model_matches_beam_theory_at_every_station(state):
     """Acceptance: 2D von Mises within 10 % (of the station's larger fibre stress) of the frame's
     beam stress, with the tapered-beam term on the distal's inclined palmar face."""
     config, result, frame_result, loads = state
-    material = cv._material(config)
+    material = continuum_loads.part_material(config)
     for part in ("proximal", "intermediate", "distal"):
         stations = st.stations(config.design, part)
         geometry = plane.plane_geometry(config.design, part)
-        res = plane.solve_part(config.design, geometry, loads[part], material, cv.H_GATE)
+        res = plane.solve_part(config.design, geometry, loads[part], material, hole_kt.H_GATE)
         frame = cv.frame_station_stresses(config.design, result.model, frame_result, stations)
         for s in stations:
             scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
@@ -103,7 +103,7 @@ def test_plane_model_matches_beam_theory_at_every_station(state):
     # deflection: the distal (full width but for its short tongue) sags in 2D as in the frame
     frame_sag = sag.frame_sag(result.model, frame_result, "distal")
     geometry = plane.plane_geometry(config.design, "distal")
-    res = plane.solve_part(config.design, geometry, loads["distal"], material, cv.H_GATE)
+    res = plane.solve_part(config.design, geometry, loads["distal"], material, hole_kt.H_GATE)
     assert sag.continuum_sag(res, frame_sag["x_mm"], config.design.parts.width) == pytest.approx(
         frame_sag["sag_mm"], rel=0.05)
     # on the distal the flexure formula alone is 11 % off at the inclined face; the wedge term fixes it
@@ -148,7 +148,7 @@ def test_solid_model_of_proximal_agrees_converges_and_writes_vtu(state, tmp_path
         assert abs(q.values[-1] - frame[(s.label, s.fibre)]) / scale < 0.10, s
     # and the 3D and 2D models agree with each other where both hold
     plane_res = plane.solve_part(config.design, plane.plane_geometry(config.design, "proximal"), loads["proximal"],
-                                 cv._material(config), cv.H_GATE)
+                                 continuum_loads.part_material(config), hole_kt.H_GATE)
     for s in stations:
         scale = max(frame[(s.label, "top")], frame[(s.label, "bottom")])
         v2 = float(plane_res.von_mises_at(cv._probe(s, 2))[0])
@@ -163,11 +163,11 @@ def test_solid_model_of_proximal_agrees_converges_and_writes_vtu(state, tmp_path
 
 def test_hole_kt_factors_and_switch(state):
     config = state[0]
-    on = cv.hole_kt_factors(config, POSE)
+    on = hole_kt.hole_kt_factors(config, POSE)
     assert on["frame_fos"] == pytest.approx(state[1].fos, rel=1e-12)
     assert on["fos"] == min(on["frame_fos"], on["hole_fos"])
     for part in ("proximal", "intermediate", "distal"):
         assert on["parts"][part]["kt"] > 1.0
-    off = cv.hole_kt_factors(config.__class__(**{**vars(config), "fea": config.fea.__class__(
+    off = hole_kt.hole_kt_factors(config.__class__(**{**vars(config), "fea": config.fea.__class__(
         **{**vars(config.fea), "hole_kt": False})}), POSE)
     assert off["fos"] == off["frame_fos"] and "false" in off["uses"]

@@ -26,7 +26,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from fea.convergence import (
+from linkfinger.fea.convergence import (
     Convergence,
     LevelResult,
     analyse_levels,

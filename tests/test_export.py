@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 import trimesh
 
-from cad import export, kinematics, solids
-from cad.design import Design
-from cad.parts import PartParams
+from linkfinger.cad import export, kinematics, solids
+from linkfinger.cad.design import Design
+from linkfinger.cad.parts import PartParams
 
 DESIGN = Design()
 FRAME = {"proximal": 0, "intermediate": 1, "distal": 2}
@@ -162,7 +162,7 @@ def test_assembly_rejects_a_pose_outside_the_stroke():
 # accepts, and not support-free.
 @pytest.mark.parametrize("part", solids.PART_NAMES)
 def test_reloaded_parts_pass_the_printability_checks(reloaded, part):
-    printability = pytest.importorskip("cad.printability")
+    printability = pytest.importorskip("linkfinger.cad.printability")
     _, report = printability.check_printability_in_best_orientation(reloaded[part])
     assert report.passed, [c for c in report.checks if not c.passed]
     strict = printability.PrintSettings(max_support_area=0.0)

@@ -1,4 +1,4 @@
-"""fea.batch.solve_batch against frame.solve() of each pose built on its own, and closed forms."""
+"""fea.batch.solve_batch against solve(frame) of each pose built on its own, and closed forms."""
 
 import math
 from types import SimpleNamespace
@@ -6,8 +6,15 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from fea import EquilibriumError, Frame, FrameInputError, MechanismError, StringIterationError
-from fea.batch import solve_batch, stack_poses
+from linkfinger.fea import (
+    EquilibriumError,
+    Frame,
+    FrameInputError,
+    MechanismError,
+    StringIterationError,
+)
+from linkfinger.fea.batch import solve_batch, stack_poses
+from linkfinger.fea.solver import solve
 
 STEEL = SimpleNamespace(E=200e3, nu=0.3)
 NYLON = SimpleNamespace(E=2.5e3, nu=0.4)
@@ -23,7 +30,7 @@ def _close(batch, single, what):
 
 def _assert_matches(batch, frames):
     for p, frame in enumerate(frames):
-        single = frame.solve()
+        single = solve(frame)
         _close(batch.displacements[p], single.displacement_array, f"displacements, pose {p}")
         _close(batch.reactions[p], single.reaction_array, f"reactions, pose {p}")
         _close(batch.beam_end_local[p], single.beam_end_local, f"beam end forces, pose {p}")
@@ -87,7 +94,7 @@ def test_condensed_chains_match_single_solves_and_bent_chains_fall_back():
     frames = [_chain_truss(ends[p], force[p], segments) for p in range(count)]
     xy, forces = stack_poses(frames)
     batch = solve_batch(frames[0], xy, forces)
-    assert batch.condensed_chains == 1 == frames[0].solve().condensed_chains
+    assert batch.condensed_chains == 1 == solve(frames[0]).condensed_chains
     _assert_matches(batch, frames)
     bent = xy.copy()
     bent[3, 3] += (0.0, 1.0)          # one interior node off the line at pose 3
@@ -130,7 +137,7 @@ def test_member_forces_match_single_results():
     same = batch.member_forces(1, stations)
     string = batch.member_forces("DC", [0.0])
     for p, frame in enumerate(frames):
-        single = frame.solve()
+        single = solve(frame)
         expected = single.member_forces("BD", stations[p])
         for got, want in ((along.N, expected.N), (along.V, expected.V), (along.M, expected.M), (same.M, expected.M)):
             _close(got[p], want, f"member forces, pose {p}")
@@ -195,11 +202,11 @@ def test_bad_input_is_named():
 
 def test_finger_frame_poses_match_single_solves():
     """The pipeline's use: one finger topology at poses along the flexion path."""
-    from cad import kinematics
-    from pipeline.config import load_config
-    from pipeline.finger_fea import materials
-    from pipeline.finger_frame import build_finger_frame
-    from pipeline.finger_sections import finger_sections
+    from linkfinger.cad import kinematics
+    from linkfinger.pipeline.config.loader import load_config
+    from linkfinger.pipeline.finger.frame import build_finger_frame
+    from linkfinger.pipeline.finger.load_case import materials
+    from linkfinger.pipeline.finger.sections import finger_sections
 
     config = load_config()
     sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
@@ -208,7 +215,7 @@ def test_finger_frame_poses_match_single_solves():
                                  string, config.fea.theory).frame
               for cd, dg in kinematics.coupled_path(config.design.linkage, 5)]
     batch = solve_batch(frames[0], *stack_poses(frames))
-    assert batch.condensed_chains == frames[0].solve().condensed_chains > 0
+    assert batch.condensed_chains == solve(frames[0]).condensed_chains > 0
     _assert_matches(batch, frames)
 
 

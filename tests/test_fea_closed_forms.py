@@ -4,13 +4,10 @@ from itertools import product
 
 import numpy as np
 import pytest
-
 from frame_stand_ins import Material, Section
 
-from fea import Frame, FrameInputError, MechanismError, StringIterationError
-
-
-
+from linkfinger.fea import Frame, FrameInputError, MechanismError, StringIterationError
+from linkfinger.fea.solver import solve
 
 SEC = Section(A=80.0, I=640.0)        # 8 x 10 mm rectangle
 MAT = Material(E=3500.0)
@@ -38,7 +35,7 @@ def cantilever(theory, n_elements=1):
 
 @pytest.mark.parametrize("theory", ["euler", "timoshenko"])
 def test_cantilever_tip(theory):
-    result = cantilever(theory).solve()
+    result = solve(cantilever(theory))
     expected = -P * L**3 / (3 * EI) - (P * L / KGA if theory == "timoshenko" else 0.0)
     tip = result.displacement("B")
     assert close(tip.uy, expected)
@@ -60,7 +57,7 @@ def test_fixed_fixed_central_load(theory):
     frame.add_beam("AM", "A", "M", SEC, MAT)
     frame.add_beam("MC", "M", "C", SEC, MAT)
     frame.add_nodal_load("M", fy=-P)
-    result = frame.solve()
+    result = solve(frame)
     expected = -P * L**3 / (192 * EI) - (P * L / (4 * KGA) if theory == "timoshenko" else 0.0)
     assert close(result.displacement("M").uy, expected)
     assert close(result.reaction("A").mz, P * L / 8) and close(result.reaction("C").mz, -P * L / 8)
@@ -76,7 +73,7 @@ def test_member_point_load_matches_closed_form_and_jumps(theory):
     frame.add_node("C", L, 0.0, fix=("x", "y", "rz"))
     frame.add_beam("AC", "A", "C", SEC, MAT)
     frame.add_member_load("AC", at=L / 2, fy=-P)
-    result = frame.solve()
+    result = solve(frame)
     assert close(result.reaction("A").mz, P * L / 8) and close(result.reaction("A").fy, P / 2)
     left = result.member_forces("AC", [0.0, L / 4, L / 2], side="left")
     right = result.member_forces("AC", [L / 2, 3 * L / 4, L], side="right")
@@ -103,7 +100,7 @@ def test_off_centre_member_load_equals_split_member(theory):
         else:
             frame.add_beam("AC", "A", "C", SEC, MAT)
             frame.add_member_load("AC", at=a, fx=3.0, fy=-P, mz=40.0)
-        results.append(frame.solve())
+        results.append(solve(frame))
     whole, split = results
     for node in "AC":
         assert np.allclose(whole.displacement(node), split.displacement(node), rtol=REL, atol=1e-13)
@@ -124,7 +121,7 @@ def test_propped_cantilever_central_load(theory):
     frame.add_node("C", L, 0.0, fix=("y",))
     frame.add_beam("AC", "A", "C", SEC, MAT)
     frame.add_member_load("AC", at=L / 2, fy=-P)
-    result = frame.solve()
+    result = solve(frame)
     if theory == "euler":
         assert close(result.reaction("C").fy, 5 * P / 16)
         assert close(result.reaction("A").mz, 3 * P * L / 16)
@@ -142,7 +139,7 @@ def test_release_leaves_three_ei_over_l(theory):
     frame.add_node("B", L, 0.0, fix=("x", "y"))
     frame.add_beam("AB", "A", "B", SEC, MAT, release="start")
     frame.add_nodal_load("B", mz=moment)
-    result = frame.solve()
+    result = solve(frame)
     expected = moment * L / (3 * EI) + (moment / (KGA * L) if theory == "timoshenko" else 0.0)
     assert close(result.displacement("B").rz, expected)
     assert abs(result.reaction("A").mz) < 1e-9 * moment
@@ -159,7 +156,7 @@ def test_two_element_beam_release_acts_as_hinge(theory):
     frame.add_beam("AB", "A", "B", SEC, MAT)
     frame.add_beam("BC", "B", "C", SEC, MAT, release="end")
     frame.add_nodal_load("B", fy=-P)
-    result = frame.solve()
+    result = solve(frame)
     expected = P * (5 * L**3 / (48 * EI) + (L / (2 * KGA) if theory == "timoshenko" else 0.0)) / (
         L**3 / (3 * EI) + (L / KGA if theory == "timoshenko" else 0.0))
     assert close(result.reaction("C").fy, expected)
@@ -172,13 +169,13 @@ def test_release_at_loaded_free_end():
     frame = cantilever("euler")
     frame.members.clear()
     frame.add_beam("AB", "A", "B", SEC, MAT, release="end")
-    result = frame.solve()
+    result = solve(frame)
     assert close(result.displacement("B").uy, -P * L**3 / (3 * EI))
     assert abs(result.end_forces["AB"].M_end) < 1e-12 and close(result.end_forces["AB"].M_start, -P * L)
     assert result.inactive_rotations == ["B"]
     frame.add_nodal_load("B", mz=10.0)
     with pytest.raises(MechanismError, match=r"node 'B' is free to move in rotation rz"):
-        frame.solve()
+        solve(frame)
 
 
 def test_release_affects_only_its_own_element():
@@ -191,7 +188,7 @@ def test_release_affects_only_its_own_element():
     frame.add_beam("AB", "A", "B", SEC, MAT)
     frame.add_beam("BC", "B", "C", SEC, MAT, release="start")
     frame.add_nodal_load("B", mz=moment)
-    result = frame.solve()
+    result = solve(frame)
     # BC, pinned at B and on a roller at C, is a link that gives B no transverse stiffness:
     # B is the tip of cantilever AB.  (Releasing AB at B as well would make this a mechanism.)
     assert close(result.displacement("B").rz, moment * L / (EI))
@@ -208,7 +205,7 @@ def test_pinned_joint_carries_zero_moment():
     frame.add_beam("AB", "A", "B", SEC, MAT, release="end")
     frame.add_beam("BC", "B", "C", SEC, MAT, release="start")
     frame.add_nodal_load("B", fy=-P)
-    result = frame.solve()
+    result = solve(frame)
     assert close(result.displacement("B").uy, -P * L**3 / (6 * EI))
     assert abs(result.end_forces["AB"].M_end) < 1e-12 and abs(result.end_forces["BC"].M_start) < 1e-12
     assert np.allclose(result.member_forces("AB", [L]).M, 0.0, atol=1e-12)
@@ -224,7 +221,7 @@ def test_two_bar_truss():
     frame.add_truss("AC", "A", "C", SEC, MAT)
     frame.add_truss("BC", "B", "C", SEC, MAT)
     frame.add_nodal_load("C", fy=-P)
-    result = frame.solve()
+    result = solve(frame)
     bar = np.hypot(half, height)
     sin = height / bar
     force = -P / (2 * sin)
@@ -247,7 +244,7 @@ def string_on_spring(fx, pretension):
 
 def test_taut_string_carries_pretension_plus_elongation():
     pretension, fx, k, ks = 40.0, 15.0, 150.0, MAT.E * SEC.A / L
-    result = string_on_spring(fx, pretension).solve()
+    result = solve(string_on_spring(fx, pretension))
     ux = (fx - pretension) / (ks + k)
     assert close(result.displacement("B").ux, ux)
     assert close(result.string_forces["s"], pretension + ks * ux)
@@ -257,12 +254,12 @@ def test_taut_string_carries_pretension_plus_elongation():
 
 def test_string_under_compression_goes_slack():
     fx = -2.0e4      # pushes B towards A: the string would be compressed
-    result = string_on_spring(fx, pretension=40.0).solve()
+    result = solve(string_on_spring(fx, pretension=40.0))
     assert result.slack_strings == ["s"] and result.string_forces["s"] == 0.0
     assert close(result.displacement("B").ux, fx / 150.0)
     assert result.iterations == 2
     with pytest.raises(StringIterationError, match="max_string_iterations = 1"):
-        string_on_spring(fx, pretension=40.0).solve(max_string_iterations=1)
+        solve(string_on_spring(fx, pretension=40.0), max_string_iterations=1)
 
 
 def test_string_active_set_matches_brute_force():
@@ -302,12 +299,12 @@ def test_string_active_set_matches_brute_force():
     consistent = []
     for subset in product([True, False], repeat=4):
         frame = build(subset)
-        result = frame.solve()
+        result = solve(frame)
         if all((t >= 0) == on for t, on in zip(trial_forces(result, frame), subset)):
             consistent.append((subset, result.displacement_array[:2]))
     assert len(consistent) == 1
     subset, u = consistent[0]
-    result = build((True,) * 4).solve()
+    result = solve(build((True,) * 4))
     assert [f"s{i}" for i in range(4) if not subset[i]] == result.slack_strings
     assert result.reactivated_strings == ["s2"] and result.iterations == 3
     assert np.allclose(result.displacement_array[:2], u, rtol=REL, atol=1e-12)
@@ -321,7 +318,7 @@ def test_spring_with_preload():
     frame.add_node("C", 20.0, 0.0, fix=("x", "y"))
     frame.add_spring("k1", "A", "B", k=k1, preload=preload)
     frame.add_spring("k2", "B", "C", k=k2)
-    result = frame.solve()
+    result = solve(frame)
     assert close(result.displacement("B").ux, -preload / (k1 + k2))
     assert close(result.spring_forces["k1"], preload * k2 / (k1 + k2))
     assert close(result.spring_forces["k2"], preload * k2 / (k1 + k2))   # springs in series
@@ -335,7 +332,7 @@ def test_mechanisms_are_refused_with_the_node_named():
     rollers.add_beam("AB", "A", "B", SEC, MAT)
     rollers.add_nodal_load("B", fy=1.0)
     with pytest.raises(MechanismError, match=r"node '[AB]' is free to move in x"):
-        rollers.solve()
+        solve(rollers)
 
     four_bar = Frame()
     for name, x, y, fix in (("A", 0, 0, ("x", "y")), ("B", L, 0, ("x", "y")), ("C", L, L, ()), ("D", 0, L, ())):
@@ -344,7 +341,7 @@ def test_mechanisms_are_refused_with_the_node_named():
         four_bar.add_truss(a + b, a, b, SEC, MAT)
     four_bar.add_nodal_load("C", fx=1.0)
     with pytest.raises(MechanismError, match=r"mechanism: node '[CD]' is free to move in x"):
-        four_bar.solve()
+        solve(four_bar)
 
     dangling = Frame()
     dangling.add_node("A", 0.0, 0.0, fix=("x", "y"))
@@ -352,10 +349,10 @@ def test_mechanisms_are_refused_with_the_node_named():
     dangling.add_node("C", L, L)
     dangling.add_truss("AB", "A", "B", SEC, MAT)
     with pytest.raises(MechanismError, match=r"node 'B' is free to move in y"):
-        dangling.solve()
+        solve(dangling)
     dangling.fix("B", "y")
     with pytest.raises(MechanismError, match=r"node 'C' is free to move in x \(no element or support"):
-        dangling.solve()
+        solve(dangling)
 
 
 @pytest.mark.parametrize("call, message", [
@@ -368,10 +365,10 @@ def test_mechanisms_are_refused_with_the_node_named():
     (lambda f: f.add_spring("k", "A", "B", k=-3.0), "k of spring 'k' = -3 must be >= 0"),
     (lambda f: f.fix("A", "z"), "fixed DOF 'z'"),
     (lambda f: f.add_member_load("AB", at=2 * L, fy=1.0), "at = 120 of load on 'AB' must be in [0, 60]"),
-    (lambda f: f.solve(refinement_steps=-1), "refinement_steps = -1 must be an integer in [0, 10]"),
-    (lambda f: f.solve(equilibrium_tol=0.0), "equilibrium_tol = 0.0 must be a number > 0"),
-    (lambda f: f.solve().member_forces("AB", [L + 1]), "station 61 on 'AB' must be in [0, 60]"),
-    (lambda f: f.solve().member_forces("XY", [0.0]), "unknown element 'XY'"),
+    (lambda f: solve(f, refinement_steps=-1), "refinement_steps = -1 must be an integer in [0, 10]"),
+    (lambda f: solve(f, equilibrium_tol=0.0), "equilibrium_tol = 0.0 must be a number > 0"),
+    (lambda f: solve(f).member_forces("AB", [L + 1]), "station 61 on 'AB' must be in [0, 60]"),
+    (lambda f: solve(f).member_forces("XY", [0.0]), "unknown element 'XY'"),
 ])
 def test_bad_input_is_named(call, message):
     frame = cantilever("euler")

@@ -7,10 +7,10 @@ negative axial force.
 
 import numpy as np
 import pytest
-
 from frame_stand_ins import Material, Section
 
-from fea import Frame
+from linkfinger.fea import Frame
+from linkfinger.fea.solver import solve
 
 Pynite = pytest.importorskip("Pynite")
 
@@ -38,7 +38,7 @@ def build_both(nodes, members, nodal_loads, member_loads):
         ours.add_nodal_load(node, fx=fx, fy=fy, mz=mz)
     for member, at, fx, fy in member_loads:
         ours.add_member_load(member, at=at, fx=fx, fy=fy)
-    result = ours.solve()
+    result = solve(ours)
 
     peer = Pynite.FEModel3D()
     peer.add_material("mat", MAT.E, MAT.G, 0.3, 0.0)

@@ -5,13 +5,10 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-
 from frame_stand_ins import Material, Section
 
-from fea import Frame
-
-
-
+from linkfinger.fea import Frame
+from linkfinger.fea.solver import solve
 
 SEC = Section(A=48.0, I=144.0, depth=6.0)
 MAT = Material(E=3000.0, nu=3000.0 / (2 * 1100.0) - 1)  # G = 1100 MPa
@@ -45,11 +42,11 @@ def assert_same(result, reference, rel):
 
 @pytest.fixture(scope="module")
 def one_element():
-    return l_frame(1).solve()
+    return solve(l_frame(1))
 
 
 def test_thousand_elements_give_the_one_element_answer(one_element):
-    result = l_frame(1000).solve()
+    result = solve(l_frame(1000))
     assert_same(result, one_element, 1e-8)
     assert result.condensed_chains == 2
     assert result.conditioning.scaled == pytest.approx(one_element.conditioning.scaled, rel=1e-6)
@@ -57,15 +54,15 @@ def test_thousand_elements_give_the_one_element_answer(one_element):
 
 def test_thousand_elements_without_condensation_stay_accurate(one_element):
     """The scaled, refined direct solve alone keeps 1e-8 at 1000 elements per member."""
-    result = l_frame(1000).solve(condense_chains=False)
+    result = solve(l_frame(1000), condense_chains=False)
     assert result.condensed_chains == 0
     assert_same(result, one_element, 1e-8)
 
 
 def test_condition_estimate_reports_refinement():
     """Without condensation the (1-norm) estimate grows at least like N^2 (measured: N^2.0)."""
-    coarse = l_frame(50).solve(condense_chains=False).conditioning
-    fine = l_frame(500).solve(condense_chains=False).conditioning
+    coarse = solve(l_frame(50), condense_chains=False).conditioning
+    fine = solve(l_frame(500), condense_chains=False).conditioning
     assert 10**1.8 < fine.scaled / coarse.scaled < 10**4.5
     assert 10**1.8 < fine.unscaled / coarse.unscaled < 10**4.5
     assert fine.residual_history[-1] <= fine.residual_history[0]
@@ -79,7 +76,7 @@ def test_very_fine_chains(segments):
     frame.add_beam_chain("AB", "A", "B", segments, SEC, MAT)
     frame.add_nodal_load("B", fy=-P)
     start = time.perf_counter()
-    result = frame.solve()
+    result = solve(frame)
     elapsed = time.perf_counter() - start
     EI, kGA = MAT.E * SEC.I, SEC.kappa * MAT.G * SEC.A
     assert result.displacement("B").uy == pytest.approx(-P * L**3 / (3 * EI) - P * L / kGA, rel=1e-12)
@@ -105,7 +102,7 @@ def test_chain_recovery_matches_uncondensed_solution():
         frame.add_beam(f"e{i}", a, b, SEC, MAT)
     frame.add_member_load("e7", at=2.0, fx=3.0, fy=-P)
     frame.add_nodal_load("n8", mz=50.0, fx=-4.0)
-    condensed, plain = frame.solve(), frame.solve(condense_chains=False)
+    condensed, plain = solve(frame), solve(frame, condense_chains=False)
     assert condensed.condensed_chains == 2          # e1..e4 and e5..e6 (e7 is loaded)
     assert np.allclose(condensed.displacement_array, plain.displacement_array, rtol=1e-10, atol=1e-13)
     assert np.allclose(condensed.reaction_array, plain.reaction_array, rtol=1e-10, atol=1e-9)
@@ -124,7 +121,7 @@ def test_chains_with_pinned_ends_match_uncondensed_solution():
         frame.add_beam(f"e{i}", a, b, SEC, MAT, release=release)
     frame.add_member_load("e7", at=2.0, fy=-P)
     frame.add_nodal_load("n3", fy=-P, mz=25.0)
-    condensed, plain = frame.solve(), frame.solve(condense_chains=False)
+    condensed, plain = solve(frame), solve(frame, condense_chains=False)
     assert condensed.condensed_chains == 2          # e0..e2 and e3..e6
     assert np.allclose(condensed.displacement_array, plain.displacement_array, rtol=1e-10, atol=1e-13)
     assert np.allclose(condensed.reaction_array, plain.reaction_array, rtol=1e-10, atol=1e-9)
@@ -141,7 +138,7 @@ def test_fine_beam_pinned_by_a_release_gives_closed_form():
     names = frame.add_beam_chain("AB", "A", "B", 10_000, SEC, MAT)
     frame.members[names[-1]] = replace(frame.members[names[-1]], release=("end",))   # pin at B
     frame.add_nodal_load("A", mz=100.0)
-    result = frame.solve()
+    result = solve(frame)
     EI = MAT.E * SEC.I
     assert result.condensed_chains == 1
     assert result.displacement("A").rz == pytest.approx(100.0 * L / (3 * EI), rel=1e-10)

@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
-from pipeline.config import load_config
-from pipeline.finger_fea import AnalysisError, analyse_pose, sweep
-from pipeline.finger_sections import finger_sections
+from linkfinger.pipeline.config.loader import load_config
+from linkfinger.pipeline.finger.load_case import AnalysisError, analyse_pose, sweep
+from linkfinger.pipeline.finger.sections import finger_sections
 
 
 @pytest.fixture(scope="module")

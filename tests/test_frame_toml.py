@@ -6,9 +6,10 @@ import re
 
 import pytest
 
-import fea.frame_toml as frame_toml
-from fea import FrameInputError
-from fea.frame_toml import load_frame, loads_frame, result_to_dict
+import linkfinger.fea.frame_toml as frame_toml
+from linkfinger.fea import FrameInputError
+from linkfinger.fea.frame_toml import load_frame, loads_frame, result_to_dict
+from linkfinger.fea.solver import solve
 
 
 def docstring_example() -> str:
@@ -23,7 +24,7 @@ def test_documented_example_matches_closed_form(tmp_path):
     path = tmp_path / "frame.toml"
     path.write_text(docstring_example())
     definition = load_frame(path)
-    result = definition.frame.solve()
+    result = solve(definition.frame)
     E, I, L, a = 3500.0, 640.0, 60.0, 30.0
     tip = -(10.0 * L**3 / (3 * E * I) + 5.0 * a**2 * (3 * L - a) / (6 * E * I))
     assert result.displacement("B").uy == pytest.approx(tip, rel=1e-9)
@@ -47,7 +48,7 @@ def test_documented_example_matches_closed_form(tmp_path):
 
 
 def test_polygon_section_cantilever():
-    sections = pytest.importorskip("fea.sections")
+    sections = pytest.importorskip("linkfinger.fea.sections")
     if not hasattr(sections, "polygon_section"):
         pytest.skip("fea.sections.polygon_section not available")
     text = """
@@ -77,7 +78,7 @@ def test_polygon_section_cantilever():
     node = "B"
     fx = 7.0
     """
-    result = loads_frame(text).frame.solve()
+    result = solve(loads_frame(text).frame)
     b, h, E, G, L, P = 8.0, 10.0, 2000.0, 2000.0 / 2.5, 50.0, 7.0
     expected = P * L**3 / (3 * E * b * h**3 / 12) + P * L / (5 / 6 * G * b * h)
     assert result.displacement("B").ux == pytest.approx(expected, rel=1e-9)

@@ -19,12 +19,12 @@ import pytest
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from cad import kinematics, solids
-from cad.params import parameter_fields
-from pipeline.config import load_config, sections
-from pipeline.finger_fea import analyse_pose
-from pipeline.finger_sections import finger_sections
-from pipeline.kinematics_report import kinematics_data
+from linkfinger.cad import kinematics, solids
+from linkfinger.cad.params import parameter_fields
+from linkfinger.pipeline.config.loader import load_config, sections
+from linkfinger.pipeline.finger.load_case import analyse_pose
+from linkfinger.pipeline.finger.sections import finger_sections
+from linkfinger.pipeline.report.kinematics import kinematics_data
 
 # Every declared key: "section.key" -> (field metadata, default value).
 FIELDS = {

@@ -7,10 +7,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from cad import kinematics as kin
-from cad.design import Linkage
-from cad.mobility import Joint, Mechanism, full_finger, simplified_finger
-from cad.params import ParameterError
+from linkfinger.cad import kinematics as kin
+from linkfinger.cad.design import Linkage
+from linkfinger.cad.mobility import Joint, Mechanism, full_finger, simplified_finger
+from linkfinger.cad.params import ParameterError
 
 L = Linkage()
 

@@ -3,7 +3,7 @@ import math
 
 import pytest
 
-from fea.materials import MATERIALS, Material, material, material_names
+from linkfinger.fea.materials import MATERIALS, Material, material, material_names
 
 
 def test_pla_default_matches_paper_values():

@@ -13,10 +13,10 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d import proj3d
 from PIL import Image
 
-from cad import export, kinematics
-from pipeline import part_figures as pf
-from pipeline.config import load_config
-from pipeline.output import figure_png
+from linkfinger.cad import export, kinematics
+from linkfinger.pipeline.config.loader import load_config
+from linkfinger.pipeline.output import figure_png
+from linkfinger.pipeline.report import part_figures as pf
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 

@@ -9,12 +9,32 @@ import numpy as np
 import pytest
 import trimesh
 
-from cad.orientation import OrientationError, OrientationWeights, candidate_rotations, choose_orientation, posed
-from cad.printability import (
-    MeshInputError, PrintSettings, PrintSettingsError, check_build_volume, check_closed,
-    check_degenerate_faces, check_first_layer, check_manifold_edges, check_material, check_min_hole,
-    check_overhang, check_positive_volume, check_printability, check_printability_in_best_orientation,
-    check_single_shell, check_wall_thickness, check_winding, measure_wall_thickness,
+from linkfinger.cad.orientation import (
+    OrientationError,
+    OrientationWeights,
+    candidate_rotations,
+    choose_orientation,
+    posed,
+)
+from linkfinger.cad.printability import (
+    MeshInputError,
+    PrintSettings,
+    PrintSettingsError,
+    check_build_volume,
+    check_closed,
+    check_degenerate_faces,
+    check_first_layer,
+    check_manifold_edges,
+    check_material,
+    check_min_hole,
+    check_overhang,
+    check_positive_volume,
+    check_printability,
+    check_printability_in_best_orientation,
+    check_single_shell,
+    check_wall_thickness,
+    check_winding,
+    measure_wall_thickness,
 )
 
 SETTINGS = PrintSettings()

@@ -3,9 +3,9 @@
 import re
 from pathlib import Path
 
-from cad.params import parameter_fields
-from pipeline.cli import build_parser
-from pipeline.config import sections
+from linkfinger.cad.params import parameter_fields
+from linkfinger.pipeline.cli.main import build_parser
+from linkfinger.pipeline.config.loader import sections
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()

@@ -16,10 +16,14 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from pipeline.config import load_config
-from pipeline.report import build_sections, parameters_section, provenance
-from pipeline.report_html import render_html, verdict_from_sections
-from pipeline.report_model import Section, markdown_table
+from linkfinger.pipeline.config.loader import load_config
+from linkfinger.pipeline.report.document import (
+    build_sections,
+    parameters_section,
+    provenance,
+)
+from linkfinger.pipeline.report.html import render_html, verdict_from_sections
+from linkfinger.pipeline.report.model import Section, markdown_table
 
 DATA_PNG = "data:image/png;base64,"
 CHROMIUM = shutil.which("chromium")

@@ -5,8 +5,14 @@ import pytest
 import shapely
 from scipy import integrate
 
-from fea.sections import (
-    from_properties, circle, hollow_circle, hollow_rectangle, i_beam, polygon_section, rectangle,
+from linkfinger.fea.sections import (
+    circle,
+    from_properties,
+    hollow_circle,
+    hollow_rectangle,
+    i_beam,
+    polygon_section,
+    rectangle,
 )
 
 
@@ -275,7 +281,7 @@ def test_constructors_validate_dimensions(make, fragment):
 
 
 def test_section_dataclass_validates_direct_construction():
-    from fea.sections import Section
+    from linkfinger.fea.sections import Section
     with pytest.raises(ValueError, match="kappa = 2.0 .*0 < kappa <= 1"):
         Section(name="x", A=1.0, I=0.1, depth=1.0, kappa=2.0, y_top=0.5, y_bottom=-0.5)
     with pytest.raises(ValueError, match="y_top = 0.7, y_bottom = -0.5 are inconsistent"):
@@ -289,7 +295,7 @@ def test_numpy_scalar_dimensions_are_accepted():
 
 def test_compound_section_of_two_prongs_equals_their_combined_width():
     """Two side-by-side 2 x 10 prongs bend like one 4 x 10 rectangle (widths add at each y)."""
-    from fea.sections import compound_section
+    from linkfinger.fea.sections import compound_section
 
     left = ([(-4, -5), (-2, -5), (-2, 5), (-4, 5)], [])
     right = ([(2, -5), (4, -5), (4, 5), (2, 5)], [])
@@ -305,7 +311,7 @@ def test_compound_section_of_two_prongs_equals_their_combined_width():
 def test_compound_section_offset_parts_use_parallel_axis():
     """A flange above a web-less gap cannot shear as one section; touching parts can:
     a 10 x 2 flange on a 2 x 6 web gives the T-section's I by the parallel-axis theorem."""
-    from fea.sections import compound_section
+    from linkfinger.fea.sections import compound_section
 
     top = ([(-5, 3), (5, 3), (5, 5), (-5, 5)], [])
     bottom = ([(-5, -5), (5, -5), (5, -3), (-5, -3)], [])
@@ -322,7 +328,7 @@ def test_compound_section_offset_parts_use_parallel_axis():
 
 
 def test_compound_section_rejects_overlap():
-    from fea.sections import compound_section
+    from linkfinger.fea.sections import compound_section
 
     a = ([(0, 0), (2, 0), (2, 2), (0, 2)], [])
     b = ([(1, 1), (3, 1), (3, 3), (1, 3)], [])

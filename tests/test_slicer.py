@@ -7,9 +7,15 @@ import numpy as np
 import pytest
 import trimesh
 
-import cad.slicer as slicer
-from cad.printability import PrintSettings
-from cad.slicer import SlicerError, parse_duration, parse_gcode_figures, slice_mesh, slice_stl
+import linkfinger.cad.slicer as slicer
+from linkfinger.cad.printability import PrintSettings
+from linkfinger.cad.slicer import (
+    SlicerError,
+    parse_duration,
+    parse_gcode_figures,
+    slice_mesh,
+    slice_stl,
+)
 
 GCODE_TAIL = """G1 X10 Y10
 ; filament used [mm] = 1365.87
@@ -87,10 +93,13 @@ def test_slice_20mm_cube_matches_hand_estimate():
 @pytest.mark.parametrize("part", ("proximal", "intermediate", "distal"))
 def test_prusaslicer_slices_each_default_part(part):
     """G-code is exported for every default phalanx in its print orientation, with support."""
-    from cad import export
-    from cad.design import Design
-    from cad.orientation import posed
-    from cad.printability import check_printability_in_best_orientation, estimate_material
+    from linkfinger.cad import export
+    from linkfinger.cad.design import Design
+    from linkfinger.cad.orientation import posed
+    from linkfinger.cad.printability import (
+        check_printability_in_best_orientation,
+        estimate_material,
+    )
 
     mesh = export.part_mesh(Design(), part)
     choice, _ = check_printability_in_best_orientation(mesh)

@@ -10,10 +10,10 @@ import manifold3d
 import numpy as np
 import pytest
 
-from cad import kinematics, solids
-from cad.design import Design, Linkage
-from cad.params import ParameterError
-from cad.parts import PartParams
+from linkfinger.cad import kinematics, solids, solids_sections
+from linkfinger.cad.design import Design, Linkage
+from linkfinger.cad.params import ParameterError
+from linkfinger.cad.parts import PartParams
 
 DESIGN = Design()
 
@@ -72,7 +72,7 @@ def test_sizes_match_an_adult_finger_and_the_parameters():
 def test_bone_section_is_the_rounded_rectangle_and_mcp_end_is_strong():
     """Area at mid-bone = W H minus four polygonal fillet corners (closed form)."""
     P = DESIGN.parts
-    (section,) = solids.cross_sections(DESIGN, "proximal", [20.0])
+    (section,) = solids_sections.cross_sections(DESIGN, "proximal", [20.0])
     n = P.fillet_steps
     quarter = n * 0.5 * P.fillet_radius**2 * math.sin(math.pi / (2 * n))  # inscribed quarter fan
     expected = P.width * P.height - 4 * (P.fillet_radius**2 - quarter)
@@ -89,7 +89,7 @@ def test_string_channels_run_along_the_bone_through_C_D_G():
     P = DESIGN.parts
     points = kinematics.local_points(DESIGN.linkage)
     for part, name in (("proximal", "C"), ("intermediate", "D"), ("distal", "G")):
-        (section,) = solids.cross_sections(DESIGN, part, [points[name][1][0]])
+        (section,) = solids_sections.cross_sections(DESIGN, part, [points[name][1][0]])
         lug = [r for r in section.regions if r.outer[:, 0].max() > 9.0]
         assert len(lug) == 1 and len(lug[0].holes) == 1
         ring = lug[0].holes[0]
@@ -101,11 +101,11 @@ def test_string_channels_run_along_the_bone_through_C_D_G():
 def test_fork_cheeks_and_tongue_have_the_parameter_widths():
     """A cut across the PIP joint shows the proximal's two cheeks and the intermediate's tongue."""
     P = DESIGN.parts
-    (fork,) = solids.cross_sections(DESIGN, "proximal", [40.0 + 3.0])
+    (fork,) = solids_sections.cross_sections(DESIGN, "proximal", [40.0 + 3.0])
     widths = sorted(r.outer[:, 1].max() - r.outer[:, 1].min() for r in fork.regions)
     assert widths == pytest.approx([P.cheek_thickness] * 2, abs=1e-6)
     # behind the pin the intermediate is its tongue alone (outer layers cut, lugs end at -lug_radius)
-    (tongue,) = solids.cross_sections(DESIGN, "intermediate", [-4.5])
+    (tongue,) = solids_sections.cross_sections(DESIGN, "intermediate", [-4.5])
     assert len(tongue.regions) == 1
     u, v = tongue.regions[0].outer.T
     assert v.max() - v.min() == pytest.approx(P.tongue_width, abs=1e-6)
@@ -114,7 +114,7 @@ def test_fork_cheeks_and_tongue_have_the_parameter_widths():
 
 def test_fingertip_pad_reaches_K():
     L = DESIGN.linkage
-    (section,) = solids.cross_sections(DESIGN, "distal", [L.HJ])
+    (section,) = solids_sections.cross_sections(DESIGN, "distal", [L.HJ])
     top = max(r.outer[:, 0].max() for r in section.regions)
     assert top == pytest.approx(L.JK, abs=1e-6)
 
@@ -124,7 +124,7 @@ def test_side_profile_holes_sit_at_the_kinematic_points():
     expected = {"proximal": "ABE", "intermediate": "BHF", "distal": "HI"}
     frame = {"proximal": 0, "intermediate": 1, "distal": 2}
     for part, names in expected.items():
-        profile = solids.side_profile(DESIGN, part)
+        profile = solids_sections.side_profile(DESIGN, part)
         assert len(profile.regions) == 1
         centres = sorted(tuple(np.round(centroid(h), 6)) for h in profile.regions[0].holes)
         want = []
@@ -132,7 +132,8 @@ def test_side_profile_holes_sit_at_the_kinematic_points():
             f, (x, y) = points[name]
             # A,B,H are in frames 0,1,2; a part's own points are at its frame, B/H at the far end
             want.append((x, y) if f == frame[part] else ((DESIGN.linkage.AB if name == "B" else DESIGN.linkage.BH), 0.0))
-        assert centres == pytest.approx(sorted(want), abs=1e-6)
+        # a list of points: numpy compares it (pytest.approx refuses nested sequences from pytest 9.2)
+        np.testing.assert_allclose(np.array(centres), np.array(sorted(want)), rtol=0.0, atol=1e-6)
         volume = solids.build_part(DESIGN, part).volume()
         assert profile.equivalent_thickness * profile.area == pytest.approx(volume, rel=1e-12)
         assert DESIGN.parts.tongue_width < profile.equivalent_thickness < profile.thickness
@@ -145,7 +146,7 @@ def test_hardware_does_not_scale_with_the_linkage():
         small_box = solids.build_part(DESIGN, part).bounding_box()
         big_box = solids.build_part(big, part).bounding_box()
         assert big_box[3] - big_box[0] > small_box[3] - small_box[0] + 7.0  # bone longer
-        profile = solids.side_profile(big, part)
+        profile = solids_sections.side_profile(big, part)
         for ring in profile.regions[0].holes:
             centre = centroid(ring)
             d = 2 * inscribed_radius(ring, centre)
@@ -208,4 +209,4 @@ def test_unknown_part_name():
 
 def test_cross_section_station_outside_the_part():
     with pytest.raises(ParameterError, match=r"^station = 60 mm: must lie inside the proximal"):
-        solids.cross_sections(DESIGN, "proximal", [10.0, 60.0])
+        solids_sections.cross_sections(DESIGN, "proximal", [10.0, 60.0])

@@ -7,8 +7,14 @@ import math
 import numpy as np
 import pytest
 
-from fea.continuum import EdgeClamp, EdgeTraction, IsotropicMaterial, mesh_polygon, solve_plane_stress
-from fea.tapered import wedge_fibre_stresses
+from linkfinger.fea.continuum import (
+    EdgeClamp,
+    EdgeTraction,
+    IsotropicMaterial,
+    mesh_polygon,
+    solve_plane_stress,
+)
+from linkfinger.fea.tapered import wedge_fibre_stresses
 
 THICKNESS = 16.0
 

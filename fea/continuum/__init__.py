@@ -5,7 +5,13 @@ and loads are data with `where` predicates on coordinates. Units: mm, N, MPa.
 """
 
 from .materials import IsotropicMaterial, von_mises_3d, von_mises_plane_stress
-from .meshing import Circle, Refinement, load_surface, mesh_polygon, tetrahedralize_surface
+from .meshing import (
+    Circle,
+    Refinement,
+    load_surface,
+    mesh_polygon,
+    tetrahedralize_surface,
+)
 from .plane_stress import (
     BearingLoad,
     EdgeClamp,
@@ -18,7 +24,14 @@ from .plane_stress import (
     solve_plane_stress,
 )
 from .results import PeakStress
-from .solid3d import CylinderBearingLoad, FaceClamp, FaceForce, FaceTraction, SolidResult, solve_solid
+from .solid3d import (
+    CylinderBearingLoad,
+    FaceClamp,
+    FaceForce,
+    FaceTraction,
+    SolidResult,
+    solve_solid,
+)
 
 __all__ = [
     "BearingLoad",

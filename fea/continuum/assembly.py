@@ -16,6 +16,8 @@ import numpy as np
 import scipy.sparse as sp
 from skfem import CellBasis
 
+from ..errors import InputError
+
 _CHUNK_ELEMENTS = 4000  # bounds the einsum work arrays (~100 MB for P2 tetrahedra)
 
 
@@ -26,7 +28,7 @@ def _strain_map(dim: int) -> np.ndarray:
     elif dim == 3:
         pairs = [((0, 0),), ((1, 1),), ((2, 2),), ((1, 2), (2, 1)), ((0, 2), (2, 0)), ((0, 1), (1, 0))]
     else:
-        raise ValueError(f"dim={dim!r} is invalid: must be 2 or 3")
+        raise InputError(f"dim={dim!r} is invalid: must be 2 or 3")
     S = np.zeros((len(pairs), dim, dim))
     for s, terms in enumerate(pairs):
         for c, k in terms:

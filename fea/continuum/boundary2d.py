@@ -15,10 +15,12 @@ split exactly at theta_d +- 90 deg, so the discrete resultant equals F to round-
 from __future__ import annotations
 
 import math
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 from skfem import CellBasis
+
+from ..errors import InputError
 
 _GAUSS_S, _GAUSS_W = np.polynomial.legendre.leggauss(8)
 
@@ -98,7 +100,7 @@ def hole_edges(basis: CellBasis, center, radius: float, rel_tol: float = 1e-4) -
     d = np.linalg.norm(mesh.p[:, nodes.ravel()] - c, axis=0).reshape(nodes.shape)
     on = np.all(np.abs(d - radius) <= rel_tol * radius + 1e-9, axis=0)
     if not np.any(on):
-        raise ValueError(f"hole center={tuple(center)} radius={radius} mm is invalid: no boundary edge lies on that circle")
+        raise InputError(f"hole center={tuple(center)} radius={radius} mm is invalid: no boundary edge lies on that circle")
     return facets[on]
 
 

@@ -11,6 +11,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 
 @dataclass(frozen=True)
 class IsotropicMaterial:
@@ -21,9 +23,9 @@ class IsotropicMaterial:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.E) and self.E > 0.0):
-            raise ValueError(f"E={self.E!r} MPa is invalid: must be finite and > 0")
+            raise InputError(f"E={self.E!r} MPa is invalid: must be finite and > 0")
         if not (math.isfinite(self.nu) and -1.0 < self.nu < 0.5):
-            raise ValueError(f"nu={self.nu!r} is invalid: must lie in (-1, 0.5)")
+            raise InputError(f"nu={self.nu!r} is invalid: must lie in (-1, 0.5)")
 
     @property
     def shear_modulus(self) -> float:

@@ -13,11 +13,13 @@ import contextlib
 import math
 import os
 import sys
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 from skfem import MeshTet, MeshTri
+
+from ..errors import InputError
 
 MIN_ANGLE_DEG = 30.0  # Triangle guarantees termination up to ~33.8 deg
 
@@ -31,7 +33,7 @@ class Circle:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.radius) and self.radius > 0):
-            raise ValueError(f"Circle radius={self.radius!r} mm is invalid: must be finite and > 0")
+            raise InputError(f"Circle radius={self.radius!r} mm is invalid: must be finite and > 0")
 
 
 @dataclass(frozen=True)
@@ -45,11 +47,11 @@ class Refinement:
 
     def __post_init__(self) -> None:
         if not (self.h > 0 and math.isfinite(self.h)):
-            raise ValueError(f"Refinement h={self.h!r} mm is invalid: must be finite and > 0")
+            raise InputError(f"Refinement h={self.h!r} mm is invalid: must be finite and > 0")
         if not (self.radius >= 0 and math.isfinite(self.radius)):
-            raise ValueError(f"Refinement radius={self.radius!r} mm is invalid: must be finite and >= 0")
+            raise InputError(f"Refinement radius={self.radius!r} mm is invalid: must be finite and >= 0")
         if not (self.grading > 0):
-            raise ValueError(f"Refinement grading={self.grading!r} is invalid: must be > 0")
+            raise InputError(f"Refinement grading={self.grading!r} is invalid: must be > 0")
 
 
 def _size_field(h: float, refinements: Sequence[Refinement]):
@@ -66,7 +68,7 @@ def _size_field(h: float, refinements: Sequence[Refinement]):
 def _as_ring(ring, name: str) -> np.ndarray:
     arr = np.asarray(ring, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3 or not np.all(np.isfinite(arr)):
-        raise ValueError(f"{name} is invalid: must be a finite (n >= 3, 2) array of mm coordinates, got shape {arr.shape}")
+        raise InputError(f"{name} is invalid: must be a finite (n >= 3, 2) array of mm coordinates, got shape {arr.shape}")
     if np.allclose(arr[0], arr[-1]):
         arr = arr[:-1]
     return arr
@@ -116,7 +118,7 @@ def mesh_polygon(
     import triangle as tr
 
     if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
-        raise ValueError(f"h={h!r} mm is invalid: must be finite and > 0")
+        raise InputError(f"h={h!r} mm is invalid: must be finite and > 0")
     size = _size_field(float(h), refinements)
     rings, circles = [], []
     for k, ring in enumerate([outer, *holes]):
@@ -130,7 +132,7 @@ def mesh_polygon(
     if not poly.is_valid or poly.area <= 0:
         from shapely.validation import explain_validity
 
-        raise ValueError(f"outer/holes do not form a valid polygon with holes: {explain_validity(poly)}")
+        raise InputError(f"outer/holes do not form a valid polygon with holes: {explain_validity(poly)}")
 
     verts, segs, offset = [], [], 0
     for r in rings:
@@ -193,16 +195,16 @@ def tetrahedralize_surface(
     import trimesh
 
     if not (isinstance(h, (int, float)) and math.isfinite(h) and h > 0):
-        raise ValueError(f"h={h!r} mm is invalid: must be finite and > 0")
+        raise InputError(f"h={h!r} mm is invalid: must be finite and > 0")
     if not radius_edge_ratio >= 1.1:
-        raise ValueError(f"radius_edge_ratio={radius_edge_ratio!r} is invalid: must be >= 1.1")
+        raise InputError(f"radius_edge_ratio={radius_edge_ratio!r} is invalid: must be >= 1.1")
     v = np.asarray(vertices, dtype=float)
     f = np.asarray(faces, dtype=np.int32)
     surface = trimesh.Trimesh(v, f, process=False)
     if not surface.is_watertight:
-        raise ValueError("surface is invalid: it must be closed (watertight); repair it before meshing")
+        raise InputError("surface is invalid: it must be closed (watertight); repair it before meshing")
     if surface.volume <= 0:
-        raise ValueError(f"surface volume={surface.volume:.6g} mm^3 is invalid: faces must point outwards")
+        raise InputError(f"surface volume={surface.volume:.6g} mm^3 is invalid: faces must point outwards")
     max_volume = h**3 / (6.0 * math.sqrt(2.0))
     with _silenced_stdout():
         tg = tetgen.TetGen(v, f)
@@ -210,7 +212,7 @@ def tetrahedralize_surface(
             switches=f"pq{radius_edge_ratio:g}/{min_dihedral_deg:g}a{max_volume:.10g}Q"
         )[:2]
     if len(elems) == 0:
-        raise ValueError("surface could not be tetrahedralised (TetGen returned no elements): check for self-intersections")
+        raise InputError("surface could not be tetrahedralised (TetGen returned no elements): check for self-intersections")
     return MeshTet(np.ascontiguousarray(np.asarray(nodes, dtype=float).T), np.ascontiguousarray(np.asarray(elems, dtype=np.int64).T))
 
 

@@ -7,12 +7,13 @@ array x of shape (2, n) (mm) and return a boolean array, like scikit-fem's.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
 from skfem import CellBasis, ElementTriP2, MeshTri
 
+from ..errors import InputError
 from . import boundary2d as bd
 from .assembly import assemble_stiffness
 from .materials import IsotropicMaterial, von_mises_plane_stress
@@ -103,7 +104,7 @@ class BearingLoad:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.force) and self.force >= 0):
-            raise ValueError(f"BearingLoad force={self.force!r} N is invalid: must be finite and >= 0 (use direction_deg to reverse)")
+            raise InputError(f"BearingLoad force={self.force!r} N is invalid: must be finite and >= 0 (use direction_deg to reverse)")
 
 
 Support = EdgeClamp | RegionClamp | PointSupport | PinnedHole
@@ -156,7 +157,7 @@ class PlaneStressResult:
             return stress_at_points(self.basis, self.u, self.material.plane_stress_matrix(), pts)
         if recovery == "averaged":
             return interpolate_nodal(self.basis, self.nodal_stress(), pts)
-        raise ValueError(f"recovery={recovery!r} is invalid: must be 'averaged' or 'element'")
+        raise InputError(f"recovery={recovery!r} is invalid: must be 'averaged' or 'element'")
 
     def von_mises_at(self, points, recovery: str = "averaged") -> np.ndarray:
         return von_mises_plane_stress(self.stress_at(points, recovery))
@@ -204,7 +205,7 @@ def _support_dofs(basis: CellBasis, s) -> np.ndarray:
         vertex = int(np.argmin(np.linalg.norm(basis.mesh.p - p, axis=0)))
         sd = basis.nodal_dofs[0, [vertex]]
     if sd.size == 0:
-        raise ValueError(f"support {s.name!r} is invalid: its selection matched no node of the mesh")
+        raise InputError(f"support {s.name!r} is invalid: its selection matched no node of the mesh")
     return (2 * sd[:, None] + np.array(comps)[None, :]).ravel()
 
 
@@ -213,7 +214,7 @@ def _load_vector(basis: CellBasis, load, thickness: float) -> np.ndarray:
         return bd.bearing_load(basis, load.center, load.radius, load.force, math.radians(load.direction_deg), thickness)
     facets = bd.boundary_edges(basis, load.where)
     if facets.size == 0:
-        raise ValueError(f"{type(load).__name__} is invalid: its `where` matched no boundary edge")
+        raise InputError(f"{type(load).__name__} is invalid: its `where` matched no boundary edge")
     if isinstance(load, EdgeTraction):
         return bd.edge_load(basis, facets, load.traction, thickness)
     return bd.edge_load(basis, facets, -load.pressure * bd.outward_normals(basis, facets), thickness)
@@ -229,9 +230,9 @@ def solve_plane_stress(
 ) -> PlaneStressResult:
     """Assemble, constrain and solve a plane-stress P2 model; stresses in MPa, displacements in mm."""
     if not (math.isfinite(thickness) and thickness > 0):
-        raise ValueError(f"thickness={thickness!r} mm is invalid: must be finite and > 0")
+        raise InputError(f"thickness={thickness!r} mm is invalid: must be finite and > 0")
     if not supports:
-        raise ValueError("supports=[] is invalid: at least one support is needed to remove rigid-body motion")
+        raise InputError("supports=[] is invalid: at least one support is needed to remove rigid-body motion")
     basis = p2_basis(mesh)
     K = assemble_stiffness(basis, material.plane_stress_matrix(), thickness)
     f = np.zeros(K.shape[0])

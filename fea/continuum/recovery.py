@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 from skfem import CellBasis
 
+from ..errors import InputError
 from .assembly import strain_displacement, vector_element_dofs
 
 
@@ -17,14 +18,14 @@ def _locate(mesh, points: np.ndarray) -> np.ndarray:
     pts = np.asarray(points, dtype=float)
     dim = mesh.dim()
     if pts.ndim != 2 or pts.shape[0] != dim:
-        raise ValueError(f"points shape {pts.shape} is invalid: must be ({dim}, n) in mm")
+        raise InputError(f"points shape {pts.shape} is invalid: must be ({dim}, n) in mm")
     try:
         cells = np.asarray(mesh.element_finder()(*pts))
     except ValueError:
         cells = np.full(pts.shape[1], -1)
     bad = np.flatnonzero(cells < 0)
     if bad.size:
-        raise ValueError(f"points[:, {bad[0]}]={pts[:, bad[0]].tolist()} mm is invalid: it lies outside the mesh")
+        raise InputError(f"points[:, {bad[0]}]={pts[:, bad[0]].tolist()} mm is invalid: it lies outside the mesh")
     return cells
 
 

@@ -6,6 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import InputError
+
 
 @dataclass(frozen=True)
 class PeakStress:
@@ -23,11 +25,11 @@ def peak_in_disc(values: np.ndarray, coords: np.ndarray, center=None, radius: fl
     mask = np.ones(values.size, dtype=bool)
     if center is not None or radius is not None:
         if center is None or radius is None or not radius > 0:
-            raise ValueError(f"center={center!r}, radius={radius!r} is invalid: give both, with radius > 0 mm")
+            raise InputError(f"center={center!r}, radius={radius!r} is invalid: give both, with radius > 0 mm")
         c = np.asarray(center, dtype=float).reshape(-1, 1)
         mask = np.linalg.norm(coords - c, axis=0) <= radius
         if not mask.any():
-            raise ValueError(f"center={tuple(np.ravel(center))}, radius={radius} mm is invalid: no mesh node lies within it")
+            raise InputError(f"center={tuple(np.ravel(center))}, radius={radius} mm is invalid: no mesh node lies within it")
     k = np.flatnonzero(mask)[np.argmax(values[mask])]
     return PeakStress(float(values[k]), tuple(float(v) for v in coords[:, k]))
 
@@ -35,5 +37,5 @@ def peak_in_disc(values: np.ndarray, coords: np.ndarray, center=None, radius: fl
 def validate_components(components, dim: int, owner: str) -> tuple[int, ...]:
     comps = tuple(int(c) for c in components)
     if not comps or any(c not in range(dim) for c in comps) or len(set(comps)) != len(comps):
-        raise ValueError(f"{owner} components={components!r} is invalid: must be distinct values in 0..{dim - 1}")
+        raise InputError(f"{owner} components={components!r} is invalid: must be distinct values in 0..{dim - 1}")
     return comps

@@ -14,15 +14,30 @@ is reported (`bearing_scale`, close to 1 on a well-resolved hole).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Sequence
 
 import numpy as np
-from skfem import CellBasis, ElementTetP2, ElementVector, FacetBasis, LinearForm, MeshTet, asm
+from skfem import (
+    CellBasis,
+    ElementTetP2,
+    ElementVector,
+    FacetBasis,
+    LinearForm,
+    MeshTet,
+    asm,
+)
 
+from ..errors import InputError
 from .assembly import assemble_stiffness
 from .materials import IsotropicMaterial, von_mises_3d
-from .recovery import averaged_nodal_stress, element_dof_coordinates, element_nodal_stress, interpolate_nodal, stress_at_points
+from .recovery import (
+    averaged_nodal_stress,
+    element_dof_coordinates,
+    element_nodal_stress,
+    interpolate_nodal,
+    stress_at_points,
+)
 from .results import PeakStress, peak_in_disc, validate_components
 from .solve import solve_constrained
 
@@ -67,9 +82,9 @@ class CylinderBearingLoad:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.force) and self.force >= 0):
-            raise ValueError(f"CylinderBearingLoad force={self.force!r} N is invalid: must be finite and >= 0")
+            raise InputError(f"CylinderBearingLoad force={self.force!r} N is invalid: must be finite and >= 0")
         if not (math.isfinite(self.radius) and self.radius > 0):
-            raise ValueError(f"CylinderBearingLoad radius={self.radius!r} mm is invalid: must be finite and > 0")
+            raise InputError(f"CylinderBearingLoad radius={self.radius!r} mm is invalid: must be finite and > 0")
 
 
 @dataclass
@@ -120,7 +135,7 @@ class SolidResult:
             return stress_at_points(self.basis, self.u, self.material.solid_matrix(), pts)
         if recovery == "averaged":
             return interpolate_nodal(self.basis, self.nodal_stress(), pts)
-        raise ValueError(f"recovery={recovery!r} is invalid: must be 'averaged' or 'element'")
+        raise InputError(f"recovery={recovery!r} is invalid: must be 'averaged' or 'element'")
 
     def von_mises_at(self, points, recovery: str = "averaged") -> np.ndarray:
         return von_mises_3d(self.stress_at(points, recovery))
@@ -157,7 +172,7 @@ def select_faces(mesh: MeshTet, where: Predicate | None) -> np.ndarray:
         centroids = mesh.p[:, mesh.facets[:, facets]].mean(axis=1)
         facets = facets[np.asarray(where(centroids), dtype=bool)]
     if facets.size == 0:
-        raise ValueError("face selection `where` is invalid: it matched no boundary face")
+        raise InputError("face selection `where` is invalid: it matched no boundary face")
     return facets
 
 
@@ -171,7 +186,7 @@ def cylinder_faces(mesh: MeshTet, axis_point, axis, radius: float, rel_tol: floa
     dist = np.linalg.norm(v - e * (e * v).sum(axis=0), axis=0).reshape(3, -1)
     on = np.all(np.abs(dist - radius) <= rel_tol * radius, axis=0)
     if not on.any():
-        raise ValueError(f"cylinder radius={radius} mm about {tuple(np.ravel(a))} is invalid: no boundary face lies on it")
+        raise InputError(f"cylinder radius={radius} mm about {tuple(np.ravel(a))} is invalid: no boundary face lies on it")
     return facets[on]
 
 
@@ -194,7 +209,7 @@ def bearing_vector(mesh: MeshTet, load: CylinderBearingLoad) -> tuple[np.ndarray
     d = np.asarray(load.direction, dtype=float)
     d = d - e * (d @ e)
     if np.linalg.norm(d) < 1e-9:
-        raise ValueError(f"direction={load.direction!r} is invalid: it must not be parallel to the hole axis")
+        raise InputError(f"direction={load.direction!r} is invalid: it must not be parallel to the hole axis")
     d /= np.linalg.norm(d)
     s = (mesh.p[:, mesh.facets[:, facets].ravel()].T - a) @ e
     length = float(s.max() - s.min())
@@ -226,7 +241,7 @@ def solve_solid(
 ) -> SolidResult:
     """Assemble (einsum, P2), constrain and solve a 3D elastic model; MPa and mm."""
     if not supports:
-        raise ValueError("supports=[] is invalid: at least one FaceClamp is needed to remove rigid-body motion")
+        raise InputError("supports=[] is invalid: at least one FaceClamp is needed to remove rigid-body motion")
     basis = p2_basis(mesh)
     K = assemble_stiffness(basis, material.solid_matrix())
     f = np.zeros(K.shape[0])

@@ -16,6 +16,8 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
+from ..errors import ContinuumSolveError, InputError
+
 SOLVERS = ("auto", "pardiso", "superlu", "amg")
 AUTO_AMG_DOFS = 30_000
 
@@ -49,17 +51,17 @@ def _direct(A: sp.csr_matrix, b: np.ndarray, solver: str, definite: bool) -> np.
         try:
             x = np.asarray(pardiso.solve(_upper_with_diagonal(A), b))
         except Exception as exc:  # pypardiso raises on a zero pivot
-            raise RuntimeError(f"linear solve failed ({exc}): the model is probably a mechanism, add supports") from exc
+            raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, add supports") from exc
         finally:
             pardiso.free_memory(everything=True)
             pardiso.set_matrix_type(11)
         return x
     if solver == "pardiso":
-        raise ValueError("solver='pardiso' is unavailable: pypardiso is not installed (pip install pypardiso)")
+        raise InputError("solver='pardiso' is unavailable: pypardiso is not installed (pip install pypardiso)")
     try:
         return spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(b)
     except RuntimeError as exc:  # "Factor is exactly singular"
-        raise RuntimeError(f"linear solve failed ({exc}): the model is probably a mechanism, add supports") from exc
+        raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, add supports") from exc
 
 
 def rigid_body_modes(coords: np.ndarray) -> np.ndarray:
@@ -76,14 +78,14 @@ def rigid_body_modes(coords: np.ndarray) -> np.ndarray:
 
 def _amg(A: sp.csr_matrix, b: np.ndarray, rtol: float, near_nullspace: np.ndarray | None) -> np.ndarray:
     if not _have("pyamg"):
-        raise ValueError("solver='amg' is unavailable: pyamg is not installed (pip install pyamg)")
+        raise InputError("solver='amg' is unavailable: pyamg is not installed (pip install pyamg)")
     import pyamg
 
     ml = pyamg.smoothed_aggregation_solver(A.tocsr(), B=near_nullspace, smooth="energy")
     residuals: list[float] = []
     x = ml.solve(b, tol=rtol, accel="cg", maxiter=2000, residuals=residuals)
     if residuals and residuals[-1] > 10 * rtol * max(np.linalg.norm(b), 1e-300):
-        raise RuntimeError(f"CG+AMG did not converge: residual {residuals[-1]:.3e} after {len(residuals)} iterations")
+        raise ContinuumSolveError(f"CG+AMG did not converge: residual {residuals[-1]:.3e} after {len(residuals)} iterations")
     return x
 
 
@@ -104,7 +106,7 @@ def solve_constrained(
     Returns (u, info) where info holds solver name, free-dof count and seconds.
     """
     if solver not in SOLVERS:
-        raise ValueError(f"solver={solver!r} is invalid: must be one of {SOLVERS}")
+        raise InputError(f"solver={solver!r} is invalid: must be one of {SOLVERS}")
     n = K.shape[0]
     fixed_dofs = np.unique(np.asarray(fixed_dofs, dtype=np.int64))
     if fixed_values is None:
@@ -121,7 +123,7 @@ def solve_constrained(
         C = sp.csr_matrix(constraints)[:, free]
         n_mult = C.shape[0]
         if solver == "amg":
-            raise ValueError("solver='amg' is invalid with constraints: use 'auto', 'pardiso' or 'superlu'")
+            raise InputError("solver='amg' is invalid with constraints: use 'auto', 'pardiso' or 'superlu'")
         A = sp.bmat([[A, C.T], [C, None]], format="csr")
         rhs = np.concatenate([rhs, np.zeros(n_mult)])
     A.eliminate_zeros()
@@ -131,7 +133,7 @@ def solve_constrained(
     x = _amg(A, rhs, rtol, B) if solver == "amg" else _direct(A, rhs, solver, definite=n_mult == 0)
     residual = np.linalg.norm(A @ x - rhs) / max(np.linalg.norm(rhs), 1e-300)
     if not np.all(np.isfinite(x)) or residual > 1e-6:
-        raise RuntimeError(
+        raise ContinuumSolveError(
             f"linear solve failed (relative residual {residual:.2e}): the model is probably a mechanism, add supports"
         )
     u[free] = x[: free.size]

@@ -11,7 +11,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
 
-from fea.convergence.results import QuantityResult, StudyResult
+from linkfinger.fea.convergence.results import QuantityResult, StudyResult
+
+from ..errors import InputError
 
 
 def _axis_label(text: str, unit: str) -> str:
@@ -64,7 +66,7 @@ def plot_convergence(study: StudyResult, names: Sequence[str] | None = None) -> 
     """One log-log panel per quantity: |f - f_ext| against h with the observed slope drawn."""
     chosen = list(study.names if names is None else names)
     if not chosen:
-        raise ValueError("names must select at least one quantity, got an empty list")
+        raise InputError("names must select at least one quantity, got an empty list")
     quantities = [study[name] for name in chosen]
     columns = min(len(quantities), 2)
     rows = math.ceil(len(quantities) / columns)

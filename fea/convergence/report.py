@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
-from fea.convergence.results import StudyResult
+from linkfinger.fea.convergence.results import StudyResult
 
 
 def _number(value: float | None, digits: int = 6) -> str:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from fea.convergence.richardson import Convergence, TripletResult
+from linkfinger.fea.convergence.richardson import Convergence, TripletResult
 
 
 @dataclass(frozen=True)

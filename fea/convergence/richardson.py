@@ -16,6 +16,8 @@ from enum import StrEnum
 
 from scipy.optimize import brentq
 
+from ..errors import InputError
+
 DEFAULT_SAFETY_FACTOR = 1.25
 # Differences below this fraction of the largest |f| are treated as round-off (or, when the caller
 # raises it, as the noise floor of its solutions, e.g. re-meshing).
@@ -89,19 +91,19 @@ class TripletResult:
 
 def _check_triplet(values, h, safety_factor: float) -> tuple[tuple[float, ...], tuple[float, ...]]:
     if len(values) != 3 or len(h) != 3:
-        raise ValueError(
+        raise InputError(
             f"values and h must each hold 3 entries (fine, medium, coarse), got {len(values)} and {len(h)}"
         )
     f = tuple(float(v) for v in values)
     hh = tuple(float(v) for v in h)
     if not all(math.isfinite(v) for v in f):
-        raise ValueError(f"values must be finite, got {f}")
+        raise InputError(f"values must be finite, got {f}")
     if not all(math.isfinite(v) and v > 0.0 for v in hh):
-        raise ValueError(f"h must be finite and > 0, got {hh}")
+        raise InputError(f"h must be finite and > 0, got {hh}")
     if not hh[0] < hh[1] < hh[2]:
-        raise ValueError(f"h must increase from fine to coarse (h1 < h2 < h3), got {hh}")
+        raise InputError(f"h must increase from fine to coarse (h1 < h2 < h3), got {hh}")
     if not (math.isfinite(safety_factor) and safety_factor > 0.0):
-        raise ValueError(f"safety_factor must be finite and > 0, got {safety_factor}")
+        raise InputError(f"safety_factor must be finite and > 0, got {safety_factor}")
     return f, hh
 
 
@@ -134,9 +136,9 @@ def observed_order(
     ln|e32/e21| = p ln r21 - q(p) increases monotonically with p for either sign s.
     """
     if e21 == 0.0 or e32 == 0.0:
-        raise ValueError(f"e21 and e32 must be non-zero to define an order, got e21={e21}, e32={e32}")
+        raise InputError(f"e21 and e32 must be non-zero to define an order, got e21={e21}, e32={e32}")
     if not (r21 > 1.0 and r32 > 1.0 and math.isfinite(r21) and math.isfinite(r32)):
-        raise ValueError(f"refinement ratios r21 and r32 must be finite and > 1, got r21={r21}, r32={r32}")
+        raise InputError(f"refinement ratios r21 and r32 must be finite and > 1, got r21={r21}, r32={r32}")
     s = math.copysign(1.0, e32 / e21)
     ln_ratio = math.log(abs(e32 / e21))
     ln_r21 = math.log(r21)
@@ -145,7 +147,7 @@ def observed_order(
         return p * ln_r21 - _q(p, r21, r32, s) - ln_ratio
 
     if residual(0.0) >= 0.0:
-        raise ValueError(
+        raise InputError(
             f"no positive order: |e32/e21| = {abs(e32 / e21):.6g} does not exceed its p -> 0 limit "
             f"for r21={r21:.6g}, r32={r32:.6g} (sequence is not converging)"
         )
@@ -164,7 +166,7 @@ def observed_order(
     while residual(upper) < 0.0:
         upper *= 2.0
         if upper > MAX_ORDER:
-            raise ValueError(f"observed order must be <= {MAX_ORDER:g}, got more for e21={e21}, e32={e32}")
+            raise InputError(f"observed order must be <= {MAX_ORDER:g}, got more for e21={e21}, e32={e32}")
     return brentq(residual, 0.0, upper, xtol=1e-15, rtol=1e-15, maxiter=500)
 
 
@@ -194,7 +196,7 @@ def richardson_triplet(
     """Celik (2008) procedure for three levels given fine-first as (f1, f2, f3) and (h1, h2, h3)."""
     (f1, f2, f3), (h1, h2, h3) = _check_triplet(values, h, safety_factor)
     if not (math.isfinite(round_off) and 0.0 <= round_off < 1.0):
-        raise ValueError(f"round_off must be in [0, 1), got {round_off}")
+        raise InputError(f"round_off must be in [0, 1), got {round_off}")
     r21, r32 = h2 / h1, h3 / h2
     e21, e32 = f2 - f1, f3 - f2
     ratio = e21 / e32 if e32 != 0.0 else None

@@ -10,8 +10,14 @@ from types import MappingProxyType
 
 from tqdm import tqdm
 
-from fea.convergence.richardson import DEFAULT_ROUND_OFF, DEFAULT_SAFETY_FACTOR, richardson_triplet
-from fea.convergence.results import QuantityResult, StudyResult
+from linkfinger.fea.convergence.results import QuantityResult, StudyResult
+from linkfinger.fea.convergence.richardson import (
+    DEFAULT_ROUND_OFF,
+    DEFAULT_SAFETY_FACTOR,
+    richardson_triplet,
+)
+
+from ..errors import InputError, InputTypeError
 
 MIN_LEVELS = 3
 
@@ -38,11 +44,11 @@ ModelBuilder = Callable[[int], "LevelResult | tuple[int, float, Mapping[str, flo
 def representative_h(measure: float, n_elements: int, dimension: int) -> float:
     """Celik's representative size h = (measure / N)^(1/d): length, area or volume per element."""
     if dimension not in (1, 2, 3):
-        raise ValueError(f"dimension must be 1, 2 or 3, got {dimension}")
+        raise InputError(f"dimension must be 1, 2 or 3, got {dimension}")
     if not (math.isfinite(measure) and measure > 0.0):
-        raise ValueError(f"measure must be finite and > 0, got {measure}")
+        raise InputError(f"measure must be finite and > 0, got {measure}")
     if int(n_elements) != n_elements or n_elements < 1:
-        raise ValueError(f"n_elements must be a positive integer, got {n_elements}")
+        raise InputError(f"n_elements must be a positive integer, got {n_elements}")
     return (measure / n_elements) ** (1.0 / dimension)
 
 
@@ -52,19 +58,19 @@ def _as_level(level: int, raw) -> LevelResult:
     elif isinstance(raw, tuple) and len(raw) == 3:
         result = LevelResult(*raw)
     else:
-        raise TypeError(
+        raise InputTypeError(
             f"model builder for level {level} must return LevelResult or (n_dof, h, values), "
             f"got {type(raw).__name__}"
         )
     if isinstance(result.n_dof, bool) or int(result.n_dof) != result.n_dof or result.n_dof < 1:
-        raise ValueError(f"n_dof at level {level} must be a positive integer, got {result.n_dof}")
+        raise InputError(f"n_dof at level {level} must be a positive integer, got {result.n_dof}")
     if not (math.isfinite(result.h) and result.h > 0.0):
-        raise ValueError(f"h at level {level} must be finite and > 0, got {result.h}")
+        raise InputError(f"h at level {level} must be finite and > 0, got {result.h}")
     if not result.values:
-        raise ValueError(f"values at level {level} must name at least one quantity, got none")
+        raise InputError(f"values at level {level} must name at least one quantity, got none")
     for name, value in result.values.items():
         if not math.isfinite(value):
-            raise ValueError(f"value of {name!r} at level {level} must be finite, got {value}")
+            raise InputError(f"value of {name!r} at level {level} must be finite, got {value}")
     return result
 
 
@@ -84,22 +90,22 @@ def analyse_levels(
     (relative) of it; the analysis itself handles non-constant ratios (Celik 2008).
     """
     if len(levels) < MIN_LEVELS:
-        raise ValueError(f"levels must hold at least {MIN_LEVELS} refinement levels, got {len(levels)}")
+        raise InputError(f"levels must hold at least {MIN_LEVELS} refinement levels, got {len(levels)}")
     results = [_as_level(k, raw) for k, raw in enumerate(levels)]
     names = list(results[0].values)
     for k, result in enumerate(results[1:], start=1):
         if set(result.values) != set(names):
-            raise ValueError(
+            raise InputError(
                 f"quantities at level {k} must match level 0 ({sorted(names)}), got {sorted(result.values)}"
             )
     h = tuple(float(r.h) for r in results)
     for k in range(1, len(h)):
         if not h[k] < h[k - 1]:
-            raise ValueError(f"h must decrease with level, got h[{k - 1}]={h[k - 1]} and h[{k}]={h[k]}")
+            raise InputError(f"h must decrease with level, got h[{k - 1}]={h[k - 1]} and h[{k}]={h[k]}")
     n_dof = tuple(int(r.n_dof) for r in results)
     for k in range(1, len(n_dof)):
         if not n_dof[k] > n_dof[k - 1]:
-            raise ValueError(
+            raise InputError(
                 f"n_dof must increase with level, got n_dof[{k - 1}]={n_dof[k - 1]} and n_dof[{k}]={n_dof[k]}"
             )
     if refinement_ratio is not None:
@@ -107,7 +113,7 @@ def analyse_levels(
     units = dict(units or {})
     unknown = set(units) - set(names)
     if unknown:
-        raise ValueError(f"units name unknown quantities {sorted(unknown)}; quantities are {sorted(names)}")
+        raise InputError(f"units name unknown quantities {sorted(unknown)}; quantities are {sorted(names)}")
 
     quantities = []
     for name in names:
@@ -125,13 +131,13 @@ def analyse_levels(
 
 def _check_ratios(h: tuple[float, ...], nominal: float, tolerance: float) -> None:
     if not (math.isfinite(nominal) and nominal > 1.0):
-        raise ValueError(f"refinement_ratio must be finite and > 1, got {nominal}")
+        raise InputError(f"refinement_ratio must be finite and > 1, got {nominal}")
     if not (math.isfinite(tolerance) and tolerance >= 0.0):
-        raise ValueError(f"ratio_tolerance must be finite and >= 0, got {tolerance}")
+        raise InputError(f"ratio_tolerance must be finite and >= 0, got {tolerance}")
     for k in range(1, len(h)):
         ratio = h[k - 1] / h[k]
         if abs(ratio / nominal - 1.0) > tolerance:
-            raise ValueError(
+            raise InputError(
                 f"h[{k - 1}]/h[{k}] = {ratio:.4g} must be within {tolerance:.0%} of "
                 f"refinement_ratio={nominal:.4g}"
             )
@@ -156,11 +162,11 @@ def run_study(
     on stderr while levels run unless progress=False or stderr is not a terminal.
     """
     if isinstance(levels, bool) or int(levels) != levels or levels < MIN_LEVELS:
-        raise ValueError(f"levels must be an integer >= {MIN_LEVELS}, got {levels}")
+        raise InputError(f"levels must be an integer >= {MIN_LEVELS}, got {levels}")
     if refinement_ratio is not None and not (math.isfinite(refinement_ratio) and refinement_ratio > 1.0):
-        raise ValueError(f"refinement_ratio must be finite and > 1, got {refinement_ratio}")
+        raise InputError(f"refinement_ratio must be finite and > 1, got {refinement_ratio}")
     if not callable(build):
-        raise TypeError(f"build must be callable level -> LevelResult, got {type(build).__name__}")
+        raise InputTypeError(f"build must be callable level -> LevelResult, got {type(build).__name__}")
     show = progress and sys.stderr.isatty()
     results = []
     with tqdm(total=int(levels), desc="mesh levels", unit="level", file=sys.stderr,

@@ -16,9 +16,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cad import kinematics
-from cad.solids_profiles import PART_FRAME, PART_NAMES
-from pipeline.finger_sections import part_points
+from linkfinger.cad import kinematics
+from linkfinger.cad.solids_profiles import PART_FRAME, PART_NAMES
+from linkfinger.fea.continuum import IsotropicMaterial
+from linkfinger.fea.solver import solve
+from linkfinger.pipeline.finger.load_case import analyse_pose, materials
+from linkfinger.pipeline.finger.sections import finger_sections, part_points
 
 
 @dataclass(frozen=True)
@@ -113,7 +116,7 @@ def part_loads(model, linkage, result=None) -> dict[str, PartLoads]:
 
     Points are the part-frame points of ``linkage`` (the frame's pose must be of that linkage).
     """
-    result = result if result is not None else model.frame.solve()
+    result = result if result is not None else solve(model.frame)
     ends = _global_end_forces(model.frame, result)
     transforms = part_transforms(linkage, model.pose)
     out = {}
@@ -134,3 +137,17 @@ def part_loads(model, linkage, result=None) -> dict[str, PartLoads]:
                                    float(total[2])))
         out[part] = PartLoads(part, tuple(loads))
     return out
+
+
+def part_material(config) -> IsotropicMaterial:
+    """The phalanx material as the continuum models take it."""
+    m, _ = materials(config)
+    return IsotropicMaterial(m.E, m.nu)
+
+
+def frame_state(config, pose):
+    """(PoseResult, FrameResult, part -> PartLoads) at pose (CD, DG)."""
+    sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
+    result = analyse_pose(config, sections, *pose)
+    frame_result = solve(result.model.frame)
+    return result, frame_result, part_loads(result.model, config.design.linkage, frame_result)

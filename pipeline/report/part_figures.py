@@ -14,10 +14,10 @@ from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
-from cad import export
-from cad.solids_profiles import PART_NAMES
-from pipeline.output import figure_png
-from pipeline.report_model import Section
+from linkfinger.cad import export
+from linkfinger.cad.solids_profiles import PART_NAMES
+from linkfinger.pipeline.output import figure_png
+from linkfinger.pipeline.report.model import Section
 
 PART_COLOURS = {"proximal": "#4e79a7", "intermediate": "#f28e2b", "distal": "#59a14f"}
 AMBIENT = 0.35  # share of the colour a face keeps when it faces away from the light

@@ -38,10 +38,10 @@ from functools import lru_cache
 
 import numpy as np
 
-from cad import solids
-from cad.cutting import cut
-from fea.sections import compound_section
-from fea.tapered import wedge_fibre_stresses
+from linkfinger.cad import solids, solids_sections
+from linkfinger.cad.cutting import cut
+from linkfinger.fea.sections import compound_section
+from linkfinger.fea.tapered import wedge_fibre_stresses
 
 RUN_STEP = 0.25  # mm
 FRACTIONS = (0.25, 0.5, 0.75)
@@ -75,7 +75,7 @@ def full_width_run(design, part: str) -> tuple[float, float]:
     xs = np.arange(RUN_STEP, _bone_length(design, part), RUN_STEP)
     width = design.parts.width
     ok = [len(s.regions) == 1 and not s.regions[0].holes and _spans_width(s.regions[0], width)
-          for s in solids.cross_sections(design, part, xs)]
+          for s in solids_sections.cross_sections(design, part, xs)]
     run = _longest_true(xs, ok)
     if run is None or run[1] <= run[0]:
         raise ValueError(f"part={part!r}: no full-width stretch of its bone was found for a station")
@@ -144,7 +144,7 @@ def comparable_stretches(design, part: str) -> tuple[tuple[float, float], tuple[
 def _narrows_beyond(design, part: str, x: float) -> bool:
     """Whether the bone is narrower than its full width just beyond x (a fork's cheeks, a
     tongue), rather than full width with a hole in it."""
-    (section,) = solids.cross_sections(design, part, [x])
+    (section,) = solids_sections.cross_sections(design, part, [x])
     return not any(_spans_width(r, design.parts.width) for r in section.regions)
 
 

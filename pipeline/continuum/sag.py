@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from pipeline.finger_frame import BONES
+from linkfinger.pipeline.finger.frame import BONES
 
 Z_PLANES = 15
 

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from pipeline.continuum_verification import hole_kt_factors
-from pipeline.fea_figures import deformed_figure, sweep_figure
-from pipeline.finger_fea import analyse_pose, sweep
-from pipeline.finger_sections import finger_sections
-from pipeline.output import figure_png
-from pipeline.report_model import Section, markdown_table, text_table
+from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+from linkfinger.pipeline.finger.load_case import run_fea
+from linkfinger.pipeline.output import figure_png
+from linkfinger.pipeline.report.fea_figures import deformed_figure, sweep_figure
+from linkfinger.pipeline.report.model import Section, markdown_table, text_table
 
 MEMBER_HEADERS = ["member", "part", "max von Mises MPa", "FoS", "at mm", "fibre", "N (N)", "V (N)", "M (N mm)"]
 
@@ -30,14 +29,6 @@ def member_rows(result, yield_strength):
         fos = yield_strength / m.max_von_mises if m.max_von_mises > 0 else float("inf")
         rows.append([m.element, m.part, m.max_von_mises, fos, m.station, m.fibre, m.N, m.V, m.M])
     return rows
-
-
-def run_fea(config, pose=None, n_sweep=None, progress=None):
-    """(the pose result, the sweep result); the pose defaults to the sweep's worst pose."""
-    sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
-    result_sweep = sweep(config, sections, n_sweep, progress)
-    detail = analyse_pose(config, sections, *pose) if pose is not None else result_sweep.worst
-    return detail, result_sweep
 
 
 def fea_data(config, detail, result_sweep) -> dict:

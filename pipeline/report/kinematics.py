@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
-from cad import kinematics, mobility
-from pipeline.kinematics_figures import coordinates_figure, trajectories_figure
-from pipeline.output import figure_png
-from pipeline.report_model import Section, markdown_table, text_table
+from linkfinger.cad import kinematics, mobility
+from linkfinger.pipeline.output import figure_png
+from linkfinger.pipeline.report.kinematics_figures import (
+    coordinates_figure,
+    trajectories_figure,
+)
+from linkfinger.pipeline.report.model import Section, markdown_table, text_table
 
 TABLE_HEADERS = ["CD mm", "DG mm", "PIP deg", "DIP deg", "EF mm", "FI mm", "Kx mm", "Ky mm"]
 

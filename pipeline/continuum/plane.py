@@ -1,6 +1,6 @@
 """Plane-stress (P2) model of one phalanx: its CAD side profile, the frame's loads, weak supports.
 
-Geometry: the silhouette from ``cad.solids.side_profile``; its z through-holes (pins, loop holes)
+Geometry: the silhouette from ``cad.solids_sections.side_profile``; its z through-holes (pins, loop holes)
 are meshed as true circles of the nominal diameter so bearing loads act on an exact arc. A string
 channel runs along x through its lug, so the silhouette has no hole there; the model gives it a
 z-hole of the channel diameter at the channel axis and loads that as a bearing (an idealisation of
@@ -31,8 +31,8 @@ import numpy as np
 import shapely.geometry as sg
 from skfem import MeshTri
 
-from cad import solids
-from fea.continuum import (
+from linkfinger.cad import solids, solids_sections
+from linkfinger.fea.continuum import (
     BearingLoad,
     Circle,
     EdgeTraction,
@@ -49,6 +49,7 @@ HOLE_REFINE_RATIO = 0.25  # mesh size at holes as a fraction of the global size
 HOLE_REFINE_RING = 1.0  # mm of fine mesh around each hole wall
 GRADING = 0.3
 MIN_LOAD_FRACTION = 1e-9  # loads below this fraction of the part's largest are dropped
+PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
 
 
 @dataclass(frozen=True)
@@ -88,7 +89,7 @@ def true_bearing_thickness(design, part: str, hole) -> float:
 
 
 def plane_geometry(design, part: str) -> PlaneGeometry:
-    profile = solids.side_profile(design, part)
+    profile = solids_sections.side_profile(design, part)
     if len(profile.regions) != 1:
         raise ValueError(f"part={part!r} is invalid for a plane model: its silhouette has {len(profile.regions)} pieces")
     region = profile.regions[0]
@@ -216,3 +217,15 @@ def solve_part(design, geometry: PlaneGeometry, loads, material: IsotropicMateri
     mesh = mesh_part(geometry, h)
     model_loads = part_model_loads(geometry, loads, mesh, geometry.thickness)
     return solve_plane_stress(mesh, material, geometry.thickness, part_supports(geometry, design), model_loads)
+
+
+def nominal_stress(hole: HoleGeometry, force: float, thickness: float) -> float:
+    """Lug net-section stress F / ((2 e - d) t) (MPa)."""
+    return force / ((2.0 * hole.edge_distance - 2.0 * hole.radius) * thickness)
+
+
+def loaded_holes(geometry, loads):
+    """(HoleGeometry, PointLoad) of every hole carrying more than 1e-6 of the part's largest load."""
+    largest = max(p.magnitude for p in loads.loads)
+    names = {p.name: p for p in loads.loads if p.magnitude > 1e-6 * largest}
+    return [(h, names[h.name]) for h in geometry.holes if h.name in names]

@@ -13,16 +13,17 @@ from functools import lru_cache
 
 import numpy as np
 
-from cad import solids
-from cad.cutting import CutError, cut
-from fea.sections import compound_section
-from pipeline.finger_frame import ARMS, BONES, FingerSections
+from linkfinger.cad import solids
+from linkfinger.cad.cutting import CutError, cut
+from linkfinger.fea.sections import compound_section
+from linkfinger.pipeline.errors import AnalysisError
+from linkfinger.pipeline.finger.frame import ARMS, BONES, FingerSections
 
 ARM_ELEMENTS = 2
 SAMPLE_FRACTIONS = (0.02, 0.5, 0.98)  # where each element is cut, as fractions of its length
 
 
-class SectionError(ValueError):
+class SectionError(AnalysisError):
     """A beam section could not be taken from the solids (one-line message)."""
 
 

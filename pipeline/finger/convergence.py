@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from fea.convergence import run_study
-from pipeline.finger_fea import analyse_pose
-from pipeline.finger_sections import finger_sections
+from linkfinger.fea.convergence import run_study
+from linkfinger.pipeline.finger.load_case import analyse_pose
+from linkfinger.pipeline.finger.sections import finger_sections
 
 QUANTITIES = {"tip deflection": "mm", "max von Mises": "MPa", "FoS": "-"}
 

@@ -7,16 +7,19 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from cad import kinematics
-from fea.batch import solve_batch
-from fea.errors import FrameError
-from fea.materials import material as table_material
-from fea.stress import max_von_mises
-from pipeline.finger_frame import FingerFrame, build_finger_frame, tip_force_vectors
-
-
-class AnalysisError(ValueError):
-    """The load case cannot be carried by this design (one-line message)."""
+from linkfinger.cad import kinematics
+from linkfinger.fea.batch import solve_batch
+from linkfinger.fea.errors import FrameError
+from linkfinger.fea.materials import material as table_material
+from linkfinger.fea.solver import solve
+from linkfinger.fea.stress import max_von_mises
+from linkfinger.pipeline.errors import AnalysisError
+from linkfinger.pipeline.finger.frame import (
+    FingerFrame,
+    build_finger_frame,
+    tip_force_vectors,
+)
+from linkfinger.pipeline.finger.sections import finger_sections
 
 
 @dataclass
@@ -96,7 +99,7 @@ def analyse_pose(config, sections, cd: float, dg: float) -> PoseResult:
     part_material, string_material = materials(config)
     model = build_finger_frame(pose, sections, config.loads, part_material, string_material, config.fea.theory)
     try:
-        result = model.frame.solve()
+        result = solve(model.frame)
     except FrameError as exc:
         raise AnalysisError(f"the finger frame at CD = {cd:g}, DG = {dg:g} mm cannot carry the load case: {exc}") from None
     if len(result.slack_strings) == len(result.string_forces):
@@ -238,3 +241,17 @@ def sweep(config, sections, n: int | None = None, progress=None) -> SweepResult:
 def _pose_index(message: str) -> int | None:
     match = re.match(r"pose (\d+):", message)
     return int(match.group(1)) if match else None
+
+
+def run_fea(config, pose=None, n_sweep=None, progress=None):
+    """(the pose result, the sweep result); the pose defaults to the sweep's worst pose."""
+    sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
+    result_sweep = sweep(config, sections, n_sweep, progress)
+    detail = analyse_pose(config, sections, *pose) if pose is not None else result_sweep.worst
+    return detail, result_sweep
+
+
+def worst_pose(config) -> tuple[float, float]:
+    """The pose (CD, DG) of the lowest safety factor over the configured sweep."""
+    _, result_sweep = run_fea(config)
+    return result_sweep.worst.CD, result_sweep.worst.DG

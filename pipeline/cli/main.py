@@ -10,15 +10,21 @@ import json
 import sys
 from pathlib import Path
 
-from cad.params import ParameterError
-from pipeline.config import ConfigError, apply_override, default_toml, load_config
-from pipeline.output import OutputError, figure_png, json_safe, prepare_directory, write_atomic
-from pipeline.progress import progress_bar
+from linkfinger.pipeline.config.loader import apply_override, default_toml, load_config
+from linkfinger.pipeline.errors import BAD_INPUT, FAILED_ANALYSIS, InputError
+from linkfinger.pipeline.output import (
+    OutputError,
+    figure_png,
+    json_safe,
+    prepare_directory,
+    write_atomic,
+)
+from linkfinger.pipeline.progress import progress_bar
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
 
 
-class UsageError(Exception):
+class UsageError(InputError):
     """Wrong command-line usage (reported like any bad input, exit 2)."""
 
 
@@ -115,8 +121,12 @@ def cmd_init(args) -> int:
 
 
 def cmd_kinematics(args) -> int:
-    from cad import kinematics
-    from pipeline.kinematics_report import figures, kinematics_data, terminal_table
+    from linkfinger.cad import kinematics
+    from linkfinger.pipeline.report.kinematics import (
+        figures,
+        kinematics_data,
+        terminal_table,
+    )
 
     config = load_config(args.config, args.overrides)
     linkage = config.design.linkage
@@ -142,8 +152,8 @@ def cmd_kinematics(args) -> int:
 
 
 def cmd_cad(args) -> int:
-    from cad.kinematics import pose as kinematic_pose
-    from pipeline import parts_report
+    from linkfinger.cad.kinematics import pose as kinematic_pose
+    from linkfinger.pipeline.report import parts as parts_report
 
     config = load_config(args.config, args.overrides)
     if args.pose is not None:
@@ -161,8 +171,8 @@ def cmd_cad(args) -> int:
 
 
 def cmd_fea(args) -> int:
-    from pipeline.fea_figures import deformed_figure, sweep_figure
-    from pipeline.fea_report import fea_data, run_fea, terminal_text
+    from linkfinger.pipeline.report.fea import fea_data, run_fea, terminal_text
+    from linkfinger.pipeline.report.fea_figures import deformed_figure, sweep_figure
 
     config = load_config(args.config, args.overrides)
     if args.sweep is not None:
@@ -182,7 +192,7 @@ def cmd_fea(args) -> int:
 
 
 def cmd_check(args) -> int:
-    from pipeline.gate import run_gate
+    from linkfinger.pipeline.gate import run_gate
 
     config = load_config(args.config, args.overrides)
     if args.min_fos is not None:
@@ -197,7 +207,7 @@ def cmd_check(args) -> int:
 
 
 def cmd_converge(args) -> int:
-    from pipeline import convergence_report as cr
+    from linkfinger.pipeline.report import convergence as cr
 
     config = load_config(args.config, args.overrides)
     _check_count("--levels", args.levels, 3, MAX_LEVELS)
@@ -214,7 +224,7 @@ def cmd_converge(args) -> int:
 
 
 def cmd_frame(args) -> int:
-    from pipeline.frame_command import solve_frame_file
+    from linkfinger.pipeline.cli.frame_command import solve_frame_file
 
     data, text = solve_frame_file(args.model)
     print(json.dumps(json_safe(data), indent=2, allow_nan=False) if args.json else text)
@@ -222,7 +232,7 @@ def cmd_frame(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from pipeline.report import write_report
+    from linkfinger.pipeline.report.document import write_report
 
     config = load_config(args.config, args.overrides)
     document = write_report(config, args.out)
@@ -240,21 +250,12 @@ COMMANDS = {
 }
 
 
-def _bad_input_errors() -> tuple[type, ...]:
-    from cad.cutting import CutError
-    from fea.errors import FrameError
-    from pipeline.finger_fea import AnalysisError
-    from pipeline.finger_sections import SectionError
-
-    return (UsageError, ConfigError, ParameterError, OutputError, FrameError, AnalysisError, SectionError, CutError)
-
-
 def main(argv: list[str] | None = None) -> int:
-    bad_input = _bad_input_errors()
     try:
         args = build_parser().parse_args(argv)
         return COMMANDS[args.command](args)
-    except bad_input as exc:
+    except BAD_INPUT + FAILED_ANALYSIS as exc:
+        # a design the analysis cannot carry is refused like bad input: exit 1 means "checked and failed"
         print(f"linkfinger: error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:

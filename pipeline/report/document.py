@@ -9,16 +9,23 @@ from concurrent.futures import ProcessPoolExecutor
 from importlib import metadata
 from pathlib import Path
 
-from pipeline.config import Config, differences, parameters_hash, to_mapping
-from pipeline.convergence_report import convergence_section, hole_kt, verification
-from pipeline.fea_report import fea_section
-from pipeline.kinematics_report import kinematics_section
-from pipeline.part_figures import pictures_section
-from pipeline.parts_report import parts_section
-from pipeline.report_html import render_html
-from pipeline.output import json_safe, prepare_directory, write_atomic
-from pipeline.progress import progress_bar
-from pipeline.report_model import Section, markdown_table
+from linkfinger.pipeline.config.loader import (
+    Config,
+    differences,
+    parameters_hash,
+    to_mapping,
+)
+from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+from linkfinger.pipeline.continuum.verification import verification
+from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
+from linkfinger.pipeline.progress import progress_bar
+from linkfinger.pipeline.report.convergence import convergence_section
+from linkfinger.pipeline.report.fea import fea_section
+from linkfinger.pipeline.report.html import render_html
+from linkfinger.pipeline.report.kinematics import kinematics_section
+from linkfinger.pipeline.report.model import Section, markdown_table
+from linkfinger.pipeline.report.part_figures import pictures_section
+from linkfinger.pipeline.report.parts import parts_section
 
 SCHEMA_VERSION = 1
 
@@ -51,7 +58,7 @@ def provenance(config: Config) -> dict:
     return {
         "linkfinger_version": versions.pop("linkfinger"),
         "parameters_hash": parameters_hash(config),
-        "date": datetime.datetime.now(datetime.timezone.utc).isoformat(timespec="seconds"),
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
         "dependencies": versions,
     }
 
@@ -80,7 +87,7 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> list[Section
             step(pictures_section(config)),
             fea,
         ]
-        kt = hole_kt(config, pose)
+        kt = hole_kt_factors(config, pose)
         verified = verified.result()
     for name, data in verified["fields"].items():
         write_atomic(out / "fields" / name, data)

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from cad import kinematics
+from linkfinger.cad import kinematics
 
 _CHAIN = ("E", "A", "C", "A", "B", "D", "B", "F", "B", "H", "G", "H", "I", "H", "J", "K", "J", "L")
 

@@ -22,8 +22,8 @@ import math
 
 import numpy as np
 
-from cad.export import part_mesh
-from fea.continuum import (
+from linkfinger.cad.export import part_mesh
+from linkfinger.fea.continuum import (
     CylinderBearingLoad,
     FaceClamp,
     FaceForce,
@@ -32,7 +32,7 @@ from fea.continuum import (
     solve_solid,
     tetrahedralize_surface,
 )
-from fea.continuum.solid3d import cylinder_faces
+from linkfinger.fea.continuum.solid3d import cylinder_faces
 
 TIP_PATCH = 2.0
 KNOT_RADII = (1.0, 2.5)

@@ -19,32 +19,27 @@ plane model has to idealise them as z-holes (they run along x), so their Kt is n
 
 from __future__ import annotations
 
-import math
-import tempfile
-from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
 
-from cad.solids_profiles import PART_NAMES
-from fea.continuum import IsotropicMaterial
-from fea.convergence import representative_h, run_study
-from pipeline import continuum_plane as plane
-from pipeline import continuum_sag as sag
-from pipeline import continuum_solid as solid
-from pipeline import continuum_stations as st
-from pipeline.continuum_loads import part_loads
-from pipeline.finger_fea import analyse_pose, materials
-from pipeline.finger_sections import finger_sections
-from pipeline.output import write_atomic
+from linkfinger.cad.solids_profiles import PART_NAMES
+from linkfinger.fea.continuum.vtu import vtu_bytes
+from linkfinger.fea.convergence import representative_h, run_study
+from linkfinger.pipeline.continuum import plane, sag, solid
+from linkfinger.pipeline.continuum import stations as st
+from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+from linkfinger.pipeline.continuum.loads import frame_state, part_material
+from linkfinger.pipeline.finger.convergence import frame_convergence
+from linkfinger.pipeline.finger.load_case import worst_pose
+from linkfinger.pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
-H_GATE = 1.0  # mm, 2D mesh of hole_kt_factors (the study's level 1)
 # 3D study levels: TetGen maximum edge (mm) at SURFACE_SEGMENTS; Celik's (volume / N)^(1/3) goes
 # 0.905, 0.721, 0.573 mm (ratios 1.255, 1.258) and the levels take ~4, 9 and 24 s. Beyond: 1.2 mm
 # gives 354k DOF in 51 s and agrees with the finest level here to 0.15 % at every station.
 SOLID_LEVELS_H = (4.0, 2.0, 1.5)
-PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
+SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
 # stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
 # nested refinements of one mesh), with either sign. Changes below this count as converged, with a
@@ -52,42 +47,11 @@ PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
 # move by 1-3 % per level and stay classified by their trend.
 REMESH_NOISE = 1e-3
 SURFACE_INSET = 1e-3  # mm: stations are probed this far inside the surface
-GATE_ROLES = ("pin", "loop")
-
-
-def default_pose(config) -> tuple[float, float]:
-    from pipeline.convergence_report import worst_pose
-
-    return worst_pose(config)
-
-
-def _material(config) -> IsotropicMaterial:
-    m, _ = materials(config)
-    return IsotropicMaterial(m.E, m.nu)
-
-
-def frame_state(config, pose):
-    """(PoseResult, FrameResult, part -> PartLoads) at pose (CD, DG)."""
-    sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
-    result = analyse_pose(config, sections, *pose)
-    frame_result = result.model.frame.solve()
-    return result, frame_result, part_loads(result.model, config.design.linkage, frame_result)
 
 
 def _probe(station: st.Station, dim: int) -> np.ndarray:
     y = station.y - SURFACE_INSET if station.fibre == "top" else station.y + SURFACE_INSET
     return np.array([[station.x], [y]] + ([[0.0]] if dim == 3 else []))
-
-
-def nominal_stress(hole: plane.HoleGeometry, force: float, thickness: float) -> float:
-    """Lug net-section stress F / ((2 e - d) t) (MPa)."""
-    return force / ((2.0 * hole.edge_distance - 2.0 * hole.radius) * thickness)
-
-
-def _loaded_holes(geometry, loads):
-    largest = max(p.magnitude for p in loads.loads)
-    names = {p.name: p for p in loads.loads if p.magnitude > 1e-6 * largest}
-    return [(h, names[h.name]) for h in geometry.holes if h.name in names]
 
 
 def _sag_key(part: str) -> str:
@@ -102,15 +66,15 @@ def measure_plane(result, geometry, loads, stations, bone=None) -> dict:
         values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
     for s in stations:
         values[f"{s.part} {s.label} {s.fibre}"] = float(result.von_mises_at(_probe(s, 2))[0])
-    for h, p in _loaded_holes(geometry, loads):
-        values[f"{geometry.part} hole {h.name} peak"] = result.peak_von_mises(h.center, h.radius + PEAK_RING).value
+    for h, p in plane.loaded_holes(geometry, loads):
+        values[f"{geometry.part} hole {h.name} peak"] = result.peak_von_mises(h.center, h.radius + plane.PEAK_RING).value
     return values
 
 
 def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
     """Mesh study of the part's plane model at h = H_COARSE / 2^k; returns (StudyResult, finest result)."""
     geometry = plane.plane_geometry(config.design, part)
-    material = _material(config)
+    material = part_material(config)
     finest = {}
 
     def build(level: int):
@@ -133,14 +97,14 @@ def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[
         values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
     # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a sphere
     # would miss a fork's cheeks, which lie off the mid-plane)
-    from fea.continuum import von_mises_3d
-    from fea.continuum.recovery import element_dof_coordinates
-    from fea.continuum.results import peak_in_disc
+    from linkfinger.fea.continuum import von_mises_3d
+    from linkfinger.fea.continuum.recovery import element_dof_coordinates
+    from linkfinger.fea.continuum.results import peak_in_disc
 
     vm = von_mises_3d(result.element_stress()).ravel()
     xy = element_dof_coordinates(result.basis).reshape(3, -1)[:2]
-    peaks = {h_.name: peak_in_disc(vm, xy, h_.center, h_.radius + PEAK_RING).value
-             for h_, _ in _loaded_holes(geometry, loads)}
+    peaks = {h_.name: peak_in_disc(vm, xy, h_.center, h_.radius + plane.PEAK_RING).value
+             for h_, _ in plane.loaded_holes(geometry, loads)}
     return values, peaks
 
 
@@ -150,7 +114,7 @@ def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, pro
     TetGen re-meshes every level (no nesting), so h is Celik's representative size of each mesh
     and the ratio is not constant; station values use the REMESH_NOISE floor like the 2D study."""
     geometry = plane.plane_geometry(config.design, part)
-    material = _material(config)
+    material = part_material(config)
     finest = {}
 
     def build(level: int):
@@ -175,7 +139,7 @@ def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> floa
     probe = _probe(station, 3)
     z = np.linspace(-half, half, samples)
     points = np.vstack([np.full(samples, probe[0, 0]), np.full(samples, probe[1, 0]), z])
-    from fea.continuum import von_mises_3d
+    from linkfinger.fea.continuum import von_mises_3d
 
     return float(von_mises_3d(result.stress_at(points).mean(axis=1)[:, None])[0])
 
@@ -207,7 +171,7 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
     Returns a dict with 'pose', 'loads' (part -> PartLoads), 'stations' (rows), 'holes' (rows),
     'studies' (part -> StudyResult), 'plane' / 'solid' (part -> continuum result), 'reactions'.
     """
-    pose = tuple(pose) if pose is not None else default_pose(config)
+    pose = tuple(pose) if pose is not None else worst_pose(config)
     result, frame_result, loads = frame_state(config, pose)
     station_rows, hole_rows, sag_rows, studies, plane_results, solid_results, reactions = [], [], [], {}, {}, {}, {}
     for part in PART_NAMES:
@@ -223,7 +187,7 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             studies[f"{part} 3D"] = study3
             solid_q = {q.name: q for q in study3.quantities}
             solid_vals = {name: q.values[-1] for name, q in solid_q.items()}
-            solid_peaks = {h.name: solid_vals[f"{part} hole {h.name} peak 3D"] for h, _ in _loaded_holes(geometry, loads[part])}
+            solid_peaks = {h.name: solid_vals[f"{part} hole {h.name} peak 3D"] for h, _ in plane.loaded_holes(geometry, loads[part])}
             solid_results[part] = res3
             reactions[part]["3D"] = res3.reactions
         # the scale of each station: its larger fibre stress (a fibre near the neutral axis has
@@ -261,9 +225,9 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             "plane_diff_pct": _percent(q2.values[-1], frame_sag["sag_mm"]),
             "solid_diff_pct": None if q3 is None else _percent(q3.values[-1], frame_sag["sag_mm"]),
         })
-        for h, p in _loaded_holes(geometry, loads[part]):
+        for h, p in plane.loaded_holes(geometry, loads[part]):
             q = study[f"{part} hole {h.name} peak"]
-            nominal = nominal_stress(h, p.magnitude, geometry.thickness)
+            nominal = plane.nominal_stress(h, p.magnitude, geometry.thickness)
             hole_rows.append({
                 "part": part, "hole": h.name, "role": h.role, "force_N": p.magnitude, "moment_Nmm": p.moment,
                 "peak_plane": q.values[-1], "peak_solid": solid_peaks.get(h.name), "nominal": nominal,
@@ -277,84 +241,12 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             "solid": solid_results, "reactions": reactions}
 
 
-@lru_cache(maxsize=8)
-def _hole_kt_cached(config, pose) -> dict:
-    result, _, loads = frame_state(config, pose)
-    material = _material(config)
-    yield_strength = materials(config)[0].yield_strength
-    parts, worst = {}, (0.0, None)
-    for part in PART_NAMES:
-        geometry = plane.plane_geometry(config.design, part)
-        res = plane.solve_part(config.design, geometry, loads[part], material, H_GATE)
-        holes = {}
-        for h, p in _loaded_holes(geometry, loads[part]):
-            if h.role not in GATE_ROLES:
-                continue
-            peak = res.peak_von_mises(h.center, h.radius + PEAK_RING).value
-            kt = peak / nominal_stress(h, p.magnitude, geometry.thickness)
-            frame_net = nominal_stress(h, p.magnitude, h.true_thickness)
-            holes[h.name] = {"kt": kt, "frame_net_section_MPa": frame_net, "thickness_mm": h.true_thickness,
-                             "stress_MPa": kt * frame_net}
-            if kt * frame_net > worst[0]:
-                worst = (kt * frame_net, f"{part} {h.name}")
-        parts[part] = {"kt": max((v["kt"] for v in holes.values()), default=1.0), "holes": holes}
-    hole_fos = yield_strength / worst[0] if worst[0] > 0 else math.inf
-    return {"pose": {"CD": pose[0], "DG": pose[1]}, "parts": parts, "frame_fos": result.fos,
-            "hole_fos": hole_fos, "governing_hole": worst[1], "hole_stress_MPa": worst[0]}
-
-
-def hole_kt_factors(config, pose=None) -> dict:
-    """part -> Kt at its pin/loop holes, and the FoS the gate uses.
-
-    'fos' = min(frame FoS, hole FoS) when config.fea.hole_kt is true, else the frame FoS;
-    'uses' says which. Cached per (config, pose): cheap enough for `linkfinger check`.
-    """
-    pose = tuple(float(v) for v in (pose if pose is not None else default_pose(config)))
-    data = dict(_hole_kt_cached(config, pose))
-    use_kt = bool(config.fea.hole_kt)
-    if use_kt and data["hole_fos"] < data["frame_fos"]:
-        data["fos"], data["uses"] = data["hole_fos"], f"hole Kt at {data['governing_hole']} (fea.hole_kt = true)"
-    else:
-        data["fos"] = data["frame_fos"]
-        data["uses"] = "frame stress (fea.hole_kt = false)" if not use_kt else "frame stress (it governs over the hole Kt)"
-    data["hole_kt_enabled"] = use_kt
-    return data
-
-
-def vtu_bytes(result) -> bytes:
-    """The continuum result's mesh with displacement and von Mises (at vertices), as VTU (meshio)."""
-    import meshio
-
-    mesh = result.mesh
-    vertex_dofs = result.basis.nodal_dofs[0]
-    if mesh.dim() == 2:
-        points = np.column_stack([mesh.p.T, np.zeros(mesh.p.shape[1])])
-        disp = np.column_stack([result.displacement, np.zeros(mesh.p.shape[1])])
-        vm = result.von_mises_nodal()[vertex_dofs]
-        cells = [("triangle", mesh.t.T.astype(np.int64))]
-    else:
-        from fea.continuum import von_mises_3d
-
-        points, disp = mesh.p.T, result.displacement
-        vm = von_mises_3d(result.nodal_stress())[vertex_dofs]
-        cells = [("tetra", mesh.t.T.astype(np.int64))]
-    out = meshio.Mesh(points, cells, point_data={"displacement": disp, "von_mises": vm})
-    with tempfile.TemporaryDirectory() as tmp:  # meshio writes to a named file only
-        path = Path(tmp) / "field.vtu"
-        meshio.write(path, out, file_format="vtu")
-        return path.read_bytes()
-
-
 def write_vtu(result, path) -> Path:
     """:func:`vtu_bytes` written atomically to ``path`` (which must end in .vtu)."""
     path = Path(path)
     if path.suffix != ".vtu":
         raise ValueError(f"path={str(path)!r} is invalid: must end in .vtu")
     return write_atomic(path, vtu_bytes(result))
-
-
-def _fmt(value, digits: int = 4) -> str:
-    return "—" if value is None else f"{value:.{digits}g}"
 
 
 def summary(data: dict) -> dict:
@@ -366,42 +258,29 @@ def summary(data: dict) -> dict:
             "studies": {p: s.to_dict() for p, s in data["studies"].items()}}
 
 
-def markdown_tables(data: dict) -> str:
-    """Station and hole tables (Markdown) for the report."""
-    lines = ["| part | station | x (mm) | fibre | face slope | frame, flexure (MPa) | frame, tapered (MPa) "
-             "| 2D (MPa) | 2D diff % | 2D GCI % | 3D (MPa) | 3D diff % | 3D GCI % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+def verification(config, pose, levels: int = 3, solid_parts=None, progress: bool = False) -> dict:
+    """Continuum verification at ``pose`` as plain data: the JSON summary and the VTU files' bytes.
 
-    def lag(row):  # a 3D value within shear-lag distance of a fork or tongue is not beam theory's
-        return " (shear lag)" if row["solid_von_mises"] is not None and not row["solid_comparable"] else ""
+    Plain data so that it can be computed in another process while the report does the rest.
+    ``solid_parts`` defaults to SOLID_PARTS, or none when ``fea.solid_verification`` is off.
+    """
+    if solid_parts is None:
+        solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
 
-    for r in data["stations"]:
-        lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | {r['face_slope']:.3f} | "
-                     f"{r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | {r['plane_von_mises']:.4g} | "
-                     f"{_fmt(r['plane_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) | "
-                     f"{_fmt(r['solid_von_mises'])} | {_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | "
-                     f"{_fmt(r['solid_gci_pct'], 2)}{'' if r['solid_convergence'] is None else ' (' + r['solid_convergence'] + ')'} |")
-    lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
-              "value equals the flexure formula's where both faces are parallel."]
-    lines += ["", "| part | bone sag over x (mm) | frame (µm) | 2D (µm) | 2D diff % | 2D GCI % | 3D (µm) | 3D diff % "
-              "| 3D GCI % |", "|---|---|---|---|---|---|---|---|---|"]
-    for r in data["sag"]:
-        lines.append(f"| {r['part']} | {', '.join(f'{x:.4g}' for x in r['x_mm'])} | {1e3 * r['frame_mm']:.4g} | "
-                     f"{1e3 * r['plane_mm']:.4g} | {_fmt(r['plane_diff_pct'], 3)} | {_fmt(r['plane_gci_pct'], 2)} | "
-                     f"{_fmt(None if r['solid_mm'] is None else 1e3 * r['solid_mm'])} | {_fmt(r['solid_diff_pct'], 3)} | "
-                     f"{_fmt(r['solid_gci_pct'], 2)} |")
-    lines += ["", "Sag: the displacement across the bone at mid-bone minus the chord through two points one "
-              "element from the joints, free of rigid-body motion. The 2D plate is full width everywhere, so its tongues "
-              "and fork cheeks are stiffer than the real ones the frame and the 3D model see."]
-    lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
-              "2D convergence | 2D GCI % | 3D convergence |", "|---|---|---|---|---|---|---|---|---|---|---|"]
-    for r in data["holes"]:
-        role = r["role"] + (" (idealised z-hole)" if r["idealised"] else "")
-        lines.append(f"| {r['part']} | {r['hole']} | {role} | {r['force_N']:.4g} | {r['peak_plane']:.4g} | "
-                     f"{_fmt(r['peak_solid'])} | {r['nominal']:.4g} | {r['kt']:.3g} | {r['convergence']} | "
-                     f"{_fmt(r['gci_pct'], 2)} | {r['solid_convergence'] or '—'} |")
-    moments = [f"{r['part']} {r['hole']}" for r in data["holes"] if abs(r["moment_Nmm"]) > 1e-6 * max(r["force_N"], 1.0)]
-    if moments:
-        lines += ["", f"Kt is relative to the pin force's net-section stress alone; {', '.join(moments)} also "
-                  "carries the clamp moment, which dominates its peak."]
-    return "\n".join(lines)
+    data = continuum_verification(config, pose, levels, solid_parts, progress)
+    fields = {f"{part}_{kind}.vtu": vtu_bytes(result)
+              for kind, results in (("2d", data["plane"]), ("3d", data["solid"]))
+              for part, result in results.items()}
+    return {"summary": summary(data), "fields": fields,
+            "solid_parts": list(solid_parts)}
+
+
+def converge_data(config, levels: int, pose=None, progress=True, continuum=True) -> dict:
+    """The frame mesh-convergence study at ``pose`` (default: the worst) and, with ``continuum``, the
+    continuum verification and hole Kt there: what `linkfinger converge` shows."""
+    pose = tuple(pose) if pose else worst_pose(config)
+    data = {"pose": {"CD": pose[0], "DG": pose[1]}, "frame": frame_convergence(config, pose, levels, progress)}
+    if continuum:
+        data["verification"] = verification(config, pose, progress=progress)
+        data["hole_kt"] = hole_kt_factors(config, pose)
+    return data

@@ -18,13 +18,25 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from cad.design import Design
-from cad.print_settings import PrintSettings, PrintSettingsError
-from pipeline.settings import CheckOptions, FeaOptions, LoadCase, MaterialChoice
-from cad.params import ParameterError, check_fields, check_value, describe_range, parameter_fields
+from linkfinger.cad.design import Design
+from linkfinger.cad.params import (
+    ParameterError,
+    check_fields,
+    check_value,
+    describe_range,
+    parameter_fields,
+)
+from linkfinger.cad.print_settings import PrintSettings, PrintSettingsError
+from linkfinger.pipeline.config.settings import (
+    CheckOptions,
+    FeaOptions,
+    LoadCase,
+    MaterialChoice,
+)
+from linkfinger.pipeline.errors import InputError
 
 
-class ConfigError(ValueError):
+class ConfigError(InputError):
     """The configuration file or an override cannot be used (one-line message)."""
 
 
@@ -37,7 +49,7 @@ class Config:
     check: CheckOptions = CheckOptions()
     printer: PrintSettings = PrintSettings()
 
-    def validate(self) -> "Config":
+    def validate(self) -> Config:
         """Range-check every section, then each section's own cross-field rules."""
         self.design.validate()
         # the frame model loads the pad at K through a J-K member, which must have a length

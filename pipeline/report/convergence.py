@@ -2,16 +2,62 @@
 
 from __future__ import annotations
 
-from fea.convergence import convergence_png, format_table
-from pipeline.frame_convergence import frame_convergence
-from pipeline.report_model import Section, markdown_table
+from linkfinger.fea.convergence import convergence_png, format_table
+from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+from linkfinger.pipeline.continuum.verification import converge_data, verification
+from linkfinger.pipeline.finger.load_case import worst_pose
+from linkfinger.pipeline.report.model import Section, markdown_table
 
 SUMMARY_HEADERS = ["quantity", "values coarse → fine", "convergence", "p", "extrapolated", "GCI fine %"]
-SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 
 
 def _fmt(value, digits=4):
     return "—" if value is None else f"{value:.{digits}g}"
+
+
+def _fmt(value, digits: int = 4) -> str:
+    return "—" if value is None else f"{value:.{digits}g}"
+
+
+def markdown_tables(data: dict) -> str:
+    """Station and hole tables (Markdown) for the report."""
+    lines = ["| part | station | x (mm) | fibre | face slope | frame, flexure (MPa) | frame, tapered (MPa) "
+             "| 2D (MPa) | 2D diff % | 2D GCI % | 3D (MPa) | 3D diff % | 3D GCI % |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+
+    def lag(row):  # a 3D value within shear-lag distance of a fork or tongue is not beam theory's
+        return " (shear lag)" if row["solid_von_mises"] is not None and not row["solid_comparable"] else ""
+
+    for r in data["stations"]:
+        lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | {r['face_slope']:.3f} | "
+                     f"{r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | {r['plane_von_mises']:.4g} | "
+                     f"{_fmt(r['plane_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) | "
+                     f"{_fmt(r['solid_von_mises'])} | {_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | "
+                     f"{_fmt(r['solid_gci_pct'], 2)}{'' if r['solid_convergence'] is None else ' (' + r['solid_convergence'] + ')'} |")
+    lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
+              "value equals the flexure formula's where both faces are parallel."]
+    lines += ["", "| part | bone sag over x (mm) | frame (µm) | 2D (µm) | 2D diff % | 2D GCI % | 3D (µm) | 3D diff % "
+              "| 3D GCI % |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in data["bone_sag"]:
+        lines.append(f"| {r['part']} | {', '.join(f'{x:.4g}' for x in r['x_mm'])} | {1e3 * r['frame_mm']:.4g} | "
+                     f"{1e3 * r['plane_mm']:.4g} | {_fmt(r['plane_diff_pct'], 3)} | {_fmt(r['plane_gci_pct'], 2)} | "
+                     f"{_fmt(None if r['solid_mm'] is None else 1e3 * r['solid_mm'])} | {_fmt(r['solid_diff_pct'], 3)} | "
+                     f"{_fmt(r['solid_gci_pct'], 2)} |")
+    lines += ["", "Sag: the displacement across the bone at mid-bone minus the chord through two points one "
+              "element from the joints, free of rigid-body motion. The 2D plate is full width everywhere, so its tongues "
+              "and fork cheeks are stiffer than the real ones the frame and the 3D model see."]
+    lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
+              "2D convergence | 2D GCI % | 3D convergence |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for r in data["holes"]:
+        role = r["role"] + (" (idealised z-hole)" if r["idealised"] else "")
+        lines.append(f"| {r['part']} | {r['hole']} | {role} | {r['force_N']:.4g} | {r['peak_plane']:.4g} | "
+                     f"{_fmt(r['peak_solid'])} | {r['nominal']:.4g} | {r['kt']:.3g} | {r['convergence']} | "
+                     f"{_fmt(r['gci_pct'], 2)} | {r['solid_convergence'] or '—'} |")
+    moments = [f"{r['part']} {r['hole']}" for r in data["holes"] if abs(r["moment_Nmm"]) > 1e-6 * max(r["force_N"], 1.0)]
+    if moments:
+        lines += ["", f"Kt is relative to the pin force's net-section stress alone; {', '.join(moments)} also "
+                  "carries the clamp moment, which dominates its peak."]
+    return "\n".join(lines)
 
 
 def summary_rows(study) -> list[list]:
@@ -25,48 +71,6 @@ def summary_rows(study) -> list[list]:
     return rows
 
 
-def worst_pose(config) -> tuple[float, float]:
-    """The pose of the lowest safety factor over the configured sweep."""
-    from pipeline.fea_report import run_fea
-
-    _, result_sweep = run_fea(config)
-    return result_sweep.worst.CD, result_sweep.worst.DG
-
-
-def verification(config, pose, levels: int = 3, solid_parts=None, progress: bool = False) -> dict:
-    """Continuum verification at ``pose`` as plain data: JSON summary, Markdown tables, VTU bytes.
-
-    Plain data so that it can be computed in another process while the report does the rest.
-    ``solid_parts`` defaults to SOLID_PARTS, or none when ``fea.solid_verification`` is off.
-    """
-    from pipeline.continuum_verification import continuum_verification, markdown_tables, summary, vtu_bytes
-
-    if solid_parts is None:
-        solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
-
-    data = continuum_verification(config, pose, levels, solid_parts, progress)
-    fields = {f"{part}_{kind}.vtu": vtu_bytes(result)
-              for kind, results in (("2d", data["plane"]), ("3d", data["solid"]))
-              for part, result in results.items()}
-    return {"summary": summary(data), "markdown": markdown_tables(data), "fields": fields,
-            "solid_parts": list(solid_parts)}
-
-
-def hole_kt(config, pose) -> dict:
-    from pipeline.continuum_verification import hole_kt_factors
-
-    return hole_kt_factors(config, pose)
-
-
-def converge_data(config, levels: int, pose=None, progress=True, continuum=True) -> dict:
-    pose = tuple(pose) if pose else worst_pose(config)
-    data = {"pose": {"CD": pose[0], "DG": pose[1]}, "frame": frame_convergence(config, pose, levels, progress)}
-    if continuum:
-        data["verification"] = verification(config, pose, progress=progress)
-        data["hole_kt"] = hole_kt(config, pose)
-    return data
-
-
 def terminal_text(data) -> str:
     lines = [
         f"frame convergence at CD = {data['pose']['CD']:.2f}, DG = {data['pose']['DG']:.2f} mm "
@@ -76,7 +80,7 @@ def terminal_text(data) -> str:
     if "verification" in data:
         kt = data["hole_kt"]
         lines += ["", "continuum verification (2D plane stress on each side profile; 3D P2 tetrahedra on "
-                  + ", ".join(data["verification"]["solid_parts"]) + "):", data["verification"]["markdown"], "",
+                  + ", ".join(data["verification"]["solid_parts"]) + "):", markdown_tables(data["verification"]["summary"]), "",
                   f"hole FoS (frame pin force over the net section x Kt): {kt['hole_fos']:.2f} at "
                   f"{kt['governing_hole']}; frame FoS {kt['frame_fos']:.2f}; the gate uses {kt['fos']:.2f}: {kt['uses']}"]
     return "\n".join(lines)
@@ -104,7 +108,7 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
     pose = tuple(pose) if pose else worst_pose(config)
     data = converge_data(config, levels, pose, progress=False, continuum=False)
     data["verification"] = verified if verified is not None else verification(config, pose)
-    data["hole_kt"] = kt if kt is not None else hole_kt(config, pose)
+    data["hole_kt"] = kt if kt is not None else hole_kt_factors(config, pose)
     kt = data["hole_kt"]
     md = "\n".join([
         f"Frame model at the worst pose (CD = {pose[0]:.2f}, DG = {pose[1]:.2f} mm), every member "
@@ -135,7 +139,7 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "3x the last change). Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
         "through the points one element from the joints), which rigid-body motion does not change.",
         "",
-        data["verification"]["markdown"],
+        markdown_tables(data["verification"]["summary"]),
         "",
         f"**Safety factor the gate uses: {kt['fos']:.2f}** ({kt['uses']}). The frame gives {kt['frame_fos']:.2f}; "
         f"the frame's pin force over the net section times the Kt measured here gives {kt['hole_fos']:.2f} "

@@ -4,10 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from fea.frame_toml import load_frame, result_to_dict
-from fea.sections import Section, from_properties
-from fea.stress import max_von_mises
-from pipeline.report_model import text_table
+from linkfinger.fea.frame_toml import load_frame, result_to_dict
+from linkfinger.fea.sections import Section, from_properties
+from linkfinger.fea.solver import solve
+from linkfinger.fea.stress import max_von_mises
+from linkfinger.pipeline.report.model import text_table
 
 STATIONS = 21
 
@@ -23,7 +24,7 @@ def solve_frame_file(path) -> tuple[dict, str]:
     """Solve the frame in ``path``: (JSON document, terminal text)."""
     definition = load_frame(path)
     frame = definition.frame
-    result = frame.solve()
+    result = solve(frame)
     stresses = {}
     for name, member in frame.members.items():
         if member.kind == "beam":

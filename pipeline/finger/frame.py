@@ -20,9 +20,9 @@ from functools import lru_cache
 
 import numpy as np
 
-from cad.kinematics import POINT_NAMES
-from fea.model import Frame
-from fea.sections import circle
+from linkfinger.cad.kinematics import POINT_NAMES
+from linkfinger.fea.model import Frame
+from linkfinger.fea.sections import circle
 
 BONES = {"proximal": ("A", "B"), "intermediate": ("B", "H"), "distal": ("H", "J")}
 ARMS = {

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from cad.params import ParameterError, param
-from fea.materials import MATERIALS, material
+from linkfinger.cad.params import ParameterError, param
+from linkfinger.fea.materials import MATERIALS, material
 
 
 @dataclass(frozen=True)
@@ -43,7 +43,7 @@ class MaterialChoice:
         overrides = {k: getattr(self, k) for k in ("E", "nu", "yield_strength", "uts", "density")}
         return material(self.name, **{k: v for k, v in overrides.items() if v is not None})
 
-    def validate(self) -> "MaterialChoice":
+    def validate(self) -> MaterialChoice:
         try:
             self.resolve()
         except ValueError as exc:
