@@ -17,7 +17,8 @@ TARGET_SECONDS = 60.0
 
 def main() -> int:
     t0 = time.perf_counter()
-    run = subprocess.run([sys.executable, "-m", "linkfinger.pipeline.cli.main", "converge"], cwd=ROOT, capture_output=True, text=True)
+    run = subprocess.run([sys.executable, "-m", "linkfinger.pipeline.cli.main", "converge"], cwd=ROOT,
+                         capture_output=True, text=True)
     cli_seconds = time.perf_counter() - t0
     t0 = time.perf_counter()
     code = ("from linkfinger.pipeline.config.loader import load_config; "
@@ -36,7 +37,8 @@ def main() -> int:
         return "PASS" if seconds < TARGET_SECONDS else "MISS"
 
     print(f"{'task':52s} {'seconds':>8s} {'exit':>5s}  target {TARGET_SECONDS:g} s")
-    print(f"{'linkfinger converge (python -m ...cli.main)':52s} {cli_seconds:8.1f} {run.returncode:5d}  {verdict(cli_seconds)}")
+    print(f"{'linkfinger converge (python -m ...cli.main)':52s} {cli_seconds:8.1f} {run.returncode:5d}  "
+          f"{verdict(cli_seconds)}")
     print(f"{'continuum_verification (2D x3 levels, 3D prox. x3)':52s} {cont_seconds:8.1f} {cont.returncode:5d}  "
           f"{verdict(cont_seconds)}")
     print(f"{'hole_kt_factors (cold process)':52s} {kt_seconds:8.1f} {kt.returncode:5d}")

@@ -46,7 +46,11 @@ def section_breakdown() -> list[tuple[str, float]]:
     import json
 
     from linkfinger.pipeline.config.loader import load_config
+    from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+    from linkfinger.pipeline.finger.load_case import run_fea
+    from linkfinger.pipeline.parts.readiness import readiness
     from linkfinger.pipeline.report import document as report
+    from linkfinger.pipeline.verdict import decide
 
     rows.append(("import pipeline.report and its sections", time.perf_counter() - start))
     config = load_config()
@@ -59,16 +63,19 @@ def section_breakdown() -> list[tuple[str, float]]:
 
     with tempfile.TemporaryDirectory() as tmp:
         out = Path(tmp)
-        fea = timed("fea_section (pose sweep, cuts the beam sections)", lambda: report.fea_section(config))
-        worst = fea.data["sweep"]["worst_pose"]
+        detail, sweep = timed("pose sweep (cuts the beam sections)", lambda: run_fea(config))
+        pose = (sweep.worst.CD, sweep.worst.DG)
+        ready = timed("print readiness (solids, print checks, slicer)", lambda: readiness(config, slice_parts=True))
+        kt = timed("hole Kt at the worst pose (2D models)", lambda: hole_kt_factors(config, pose))
+        verdict = decide(config, sweep, kt, ready)
         sections = [
             timed("parameters_section", lambda: report.parameters_section(config)),
             timed("kinematics_section (table, Figures 8-9)", lambda: report.kinematics_section(config)),
-            timed("parts_section (solids, files, print checks)", lambda: report.parts_section(config, out)),
+            timed("parts_section (files, tables)", lambda: report.parts_section(config, out, ready)),
             timed("pictures_section (part renderings)", lambda: report.pictures_section(config)),
-            fea,
+            timed("fea_section (tables, figures)", lambda: report.fea_section(config, detail, sweep, kt, verdict)),
             timed("convergence_section (mesh study at the worst pose)",
-                  lambda: report.convergence_section(config, pose=(worst["CD"], worst["DG"]))),
+                  lambda: report.convergence_section(config, pose=pose, kt=kt)),
         ]
         prov = report.provenance(config)
         document = {"sections": {s.key: {"passed": s.passed, **s.data} for s in sections}}

@@ -34,16 +34,8 @@ from linkfinger.cad.orientation import (
     posed,
     support_volume,
 )
-from linkfinger.cad.print_settings import (  # noqa: F401 (re-exported)
-    PrintSettings,
-    PrintSettingsError,
-    _require_range,
-)
-from linkfinger.cad.wall_thickness import (  # noqa: F401 (re-exported)
-    WallThickness,
-    measure_wall_thickness,
-    ray_intersector,
-)
+from linkfinger.cad.print_settings import PrintSettings, PrintSettingsError, _require_range  # noqa: F401 (re-exported)
+from linkfinger.cad.wall_thickness import WallThickness, measure_wall_thickness, ray_intersector  # noqa: F401 (re-exported)
 
 #: A face is degenerate when two of its vertex indices coincide or its height (2 x area / longest
 #: edge) is below this: 1 nm is far below any printable feature yet well above float64 rounding
@@ -215,7 +207,8 @@ def check_degenerate_faces(mesh: trimesh.Trimesh, settings: PrintSettings | None
                    f"with height < {tolerance:g} mm")
 
 
-def check_wall_thickness(mesh: trimesh.Trimesh, settings: PrintSettings | None = None) -> tuple[CheckResult, CheckResult]:
+def check_wall_thickness(mesh: trimesh.Trimesh,
+                         settings: PrintSettings | None = None) -> tuple[CheckResult, CheckResult]:
     """(min_wall_thickness, thin_wall_area) against perimeters x nozzle diameter."""
     settings = settings or PrintSettings()
     limit = settings.min_wall_thickness
@@ -356,9 +349,10 @@ def check_printability(mesh: trimesh.Trimesh, settings: PrintSettings | None = N
 
 def check_printability_in_best_orientation(
         mesh: trimesh.Trimesh, settings: PrintSettings | None = None,
-        weights: OrientationWeights = OrientationWeights()) -> tuple[OrientationChoice, PrintabilityReport]:
-    """Choose the pose (see cad.orientation), then run every check on the posed part."""
+        weights: OrientationWeights | None = None) -> tuple[OrientationChoice, PrintabilityReport]:
+    """Choose the pose (see cad.orientation; default weights), then run every check on the posed part."""
     settings = settings or PrintSettings()
+    weights = weights or OrientationWeights()
     _require_mesh(mesh)
     choice = choose_orientation(mesh, settings, weights)
     return choice, check_printability(posed(mesh, choice.transform), settings)

@@ -16,7 +16,8 @@ Format (units mm, N, MPa; every table except ``[model]`` may repeat)::
     A = 80.0                       # mm^2
     I = 640.0                      # mm^4
     depth = 10.0                   # mm
-    kappa = 0.8333                 # optional shear correction factor, default 5/6
+    kappa = 0.8333                 # optional shear correction factor (0 < kappa <= 1), default 5/6;
+                                   # I may not exceed A * depth^2 / 4 (all area at the two extreme fibres)
 
     [[section]]                    # ... or a polygon (x, y in mm; y is the depth direction)
     name = "tee"
@@ -87,8 +88,9 @@ import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from linkfinger.fea.errors import FrameInputError
+from linkfinger.fea.errors import FrameInputError, InputError
 from linkfinger.fea.model import Frame
+from linkfinger.fea.sections import from_properties, polygon_section
 
 TABLES = ("model", "material", "section", "node", "element", "load")
 MODEL_KEYS = ("theory",)
@@ -116,15 +118,6 @@ class TomlMaterial:
     @property
     def G(self) -> float:
         return self.shear_modulus if self.shear_modulus is not None else self.E / (2.0 * (1.0 + self.nu))
-
-
-@dataclass(frozen=True)
-class TomlSection:
-    name: str
-    A: float
-    I: float
-    depth: float
-    kappa: float = 5.0 / 6.0
 
 
 @dataclass
@@ -205,19 +198,18 @@ def _section(where, table):
         if extra:
             raise FrameInputError(f"{where}: give either 'polygon' or A/I/depth, not both (also got '{extra[0]}')")
         try:
-            from linkfinger.fea.sections import polygon_section
-        except ImportError as error:
-            raise FrameInputError(f"{where}: polygon sections need fea.sections.polygon_section ({error})") from None
-        try:
             return polygon_section(table["polygon"], table.get("holes", ()), name=table["name"])
-        except (TypeError, ValueError) as error:
+        except InputError as error:
             raise FrameInputError(f"{where}: bad polygon: {error}") from None
     if "holes" in table:
         raise FrameInputError(f"{where}: 'holes' needs a 'polygon'")
     _check_keys(where, table, SECTION_KEYS, ("A", "I", "depth"))
-    return TomlSection(table["name"], _number(where, table, "A", positive=True),
-                       _number(where, table, "I", positive=True), _number(where, table, "depth", positive=True),
-                       _number(where, table, "kappa", 5.0 / 6.0, positive=True))
+    numbers = [_number(where, table, key, positive=True) for key in ("A", "I", "depth")]
+    try:  # refused here, naming the section, when I, A and depth cannot belong to one section
+        return from_properties(*numbers, kappa=_number(where, table, "kappa", 5.0 / 6.0, positive=True),
+                               name=table["name"])
+    except InputError as error:
+        raise FrameInputError(f"{where}: {error}") from None
 
 
 def _element(frame, where, table, sections, materials):
@@ -271,7 +263,8 @@ def loads_frame(text: str) -> FrameDefinition:
         raise FrameInputError("'model' must be a table: write [model]")
     _check_keys("[model]", model, MODEL_KEYS)
     definition = FrameDefinition(Frame(theory=model.get("theory", "timoshenko")))
-    for registry, kind, build in ((definition.materials, "material", _material), (definition.sections, "section", _section)):
+    for registry, kind, build in ((definition.materials, "material", _material),
+                                  (definition.sections, "section", _section)):
         for i, table in enumerate(_tables(data, kind)):
             where = _where(kind, i, table)
             item = build(where, table)
@@ -302,7 +295,8 @@ def load_frame(path) -> FrameDefinition:
     except OSError as error:
         raise FrameInputError(f"cannot read frame TOML '{path}': {error.strerror}") from None
     except UnicodeDecodeError as error:
-        raise FrameInputError(f"cannot read frame TOML '{path}': not UTF-8 text ({error.reason} at byte {error.start})") from None
+        raise FrameInputError(f"cannot read frame TOML '{path}': not UTF-8 text ({error.reason} at byte "
+                              f"{error.start})") from None
     return loads_frame(text)
 
 

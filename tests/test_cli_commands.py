@@ -77,7 +77,8 @@ def test_frame_cantilever_matches_closed_form(tmp_path, capsys):
         '[[section]]\nname = "s"\nA = 100.0\nI = 833.0\ndepth = 10.0\n'
         '[[node]]\nname = "A"\nx = 0.0\ny = 0.0\nfix = ["x", "y", "rz"]\n'
         '[[node]]\nname = "B"\nx = 100.0\ny = 0.0\n'
-        '[[element]]\nname = "AB"\nkind = "beam"\nnodes = ["A", "B"]\nsection = "s"\nmaterial = "steel"\ntheory = "euler"\n'
+        '[[element]]\nname = "AB"\nkind = "beam"\nnodes = ["A", "B"]\nsection = "s"\nmaterial = "steel"\n'
+        'theory = "euler"\n'
         '[[load]]\nnode = "B"\nfy = -100.0\n'
     )
     code, data = run_json(capsys, "frame", str(model))

@@ -1,5 +1,6 @@
 """The TOML design file, --set overrides and the default file written by `linkfinger init`."""
 
+import dataclasses
 import tomllib
 
 import pytest
@@ -123,5 +124,5 @@ def test_hash_changes_with_any_parameter():
 
 
 def test_linkage_is_frozen():
-    with pytest.raises(Exception):
+    with pytest.raises(dataclasses.FrozenInstanceError):
         Linkage().AB = 3

@@ -114,7 +114,7 @@ def test_part_pictures_and_section(design):
         assert f"(figures/{name})" in section.markdown
         pixels = _pixels(png)
         assert pixels.shape[1] == 12 * 120 and pixels.std() > 20.0
-        for part, colour in pf.PART_COLOURS.items():  # every part shows up in its colour
+        for colour in pf.PART_COLOURS.values():  # every part shows up in its colour
             base = np.array(to_rgb(colour)) * 255
             scale = (pixels @ base) / (base @ base)
             assert ((np.linalg.norm(pixels - scale[..., None] * base, axis=-1) < 6.0) & (scale > 0.5)).mean() > 0.01

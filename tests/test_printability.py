@@ -192,7 +192,10 @@ def test_hollow_sphere_wall_matches_radii_and_is_fast():
 
 def test_hole_diameter_from_sections():
     plate = box(20, 20, 5)
-    with_hole = lambda d: to_trimesh(plate - circumscribed_cylinder(d, 7).translate((10, 10, -1)))
+
+    def with_hole(d):
+        return to_trimesh(plate - circumscribed_cylinder(d, 7).translate((10, 10, -1)))
+
     good, small = check_min_hole(with_hole(3.0)), check_min_hole(with_hole(0.6))
     assert good.passed and good.value == pytest.approx(3.0, abs=0.02)
     assert not small.passed and small.value == pytest.approx(0.6, abs=0.02)

@@ -26,8 +26,20 @@ def test_every_command_is_documented():
         assert re.search(rf"^linkfinger {command}\b", README, re.M), command
 
 
+def _setup_commands() -> list[str]:
+    setup = README[README.index("## Set-up"):README.index("\n## ", README.index("## Set-up") + 5)]
+    return re.findall(r"```sh\n(.+?)\n```", setup)
+
+
 def test_setup_commands_are_what_ci_runs():
-    assert "pip install . && linkfinger report --out build" in README
-    assert "pip install '.[test]' && pytest" in README
+    commands = _setup_commands()
+    assert commands == ["pip install . && linkfinger report --out build", "pip install '.[test]' && pytest"]
     ci = (ROOT / ".ci" / "run").read_text()
-    assert "pip install '.[test]'" in ci and "\npytest" in ci and "linkfinger check" in ci
+    lines = [line.strip() for line in ci.splitlines()]
+    for command in commands:
+        steps = command.split(" && ")
+        # each step on a line of its own, in order, right after a fresh virtual environment
+        start = lines.index(steps[0])
+        assert lines[start:start + len(steps)] == steps, command
+        assert lines[start - 1].startswith("fresh_venv "), command
+    assert "python3 -m venv" in ci and "linkfinger check" in lines and "ruff check ." in lines

@@ -17,13 +17,10 @@ import pytest
 from PIL import Image
 
 from linkfinger.pipeline.config.loader import load_config
-from linkfinger.pipeline.report.document import (
-    build_sections,
-    parameters_section,
-    provenance,
-)
+from linkfinger.pipeline.report.document import build_sections, parameters_section, provenance, verdict_box
 from linkfinger.pipeline.report.html import render_html, verdict_from_sections
 from linkfinger.pipeline.report.model import Section, markdown_table
+from linkfinger.pipeline.verdict import evaluate
 
 DATA_PNG = "data:image/png;base64,"
 CHROMIUM = shutil.which("chromium")
@@ -61,11 +58,12 @@ class Page(HTMLParser):
 def report(tmp_path_factory):
     config = load_config()
     out = tmp_path_factory.mktemp("report")
-    sections = build_sections(config, out)
-    text = render_html(sections, provenance(config))
+    sections, verdict = build_sections(config, out)
+    text = render_html(sections, provenance(config), verdict_box(verdict))
     path = out / "report.html"
     path.write_text(text, encoding="utf-8")
-    return {"sections": sections, "html": text, "path": path, "page": Page(text), "config": config}
+    return {"sections": sections, "verdict": verdict, "html": text, "path": path, "page": Page(text),
+            "config": config}
 
 
 def test_every_section_heading_and_contents_entry(report):
@@ -127,9 +125,20 @@ def test_provenance_and_verdict_from_the_sections(report):
     assert verdict["passed"] == all(claims)
     fea = next(s for s in report["sections"] if s.key == "fea")
     assert verdict["fos"] == fea.data["sweep"]["worst_fos"] and verdict["min_fos"] == fea.data["min_fos"]
+    assert verdict["passed"] == report["verdict"].passed
     box = re.search(r'<section class="verdict (\w+)".*?</section>', report["html"], re.S)
     assert box.group(1) == ("pass" if verdict["passed"] else "fail")
     assert ("Not ready to print" in box.group(0)) == (not verdict["passed"])
+
+
+def test_the_report_shows_the_verdict_check_decides(report):
+    """One verdict: what `linkfinger check` decides (computed afresh) is what the report shows."""
+    gate = evaluate(report["config"])
+    assert gate.to_dict() == report["verdict"].to_dict()
+    box = re.search(r'<section class="verdict (\w+)".*?</section>', report["html"], re.S)
+    assert box.group(1) == ("pass" if gate.passed else "fail")
+    fea = next(s for s in report["sections"] if s.key == "fea")
+    assert fea.data["verdict"] == gate.to_dict() and fea.data["gate_fos"] == gate.fos
     for section in report["sections"]:
         for reason in section.reasons:
             assert _escaped(reason) in box.group(0)

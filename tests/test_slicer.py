@@ -9,13 +9,7 @@ import trimesh
 
 import linkfinger.cad.slicer as slicer
 from linkfinger.cad.printability import PrintSettings
-from linkfinger.cad.slicer import (
-    SlicerError,
-    parse_duration,
-    parse_gcode_figures,
-    slice_mesh,
-    slice_stl,
-)
+from linkfinger.cad.slicer import SlicerError, parse_duration, parse_gcode_figures, slice_mesh, slice_stl
 
 GCODE_TAIL = """G1 X10 Y10
 ; filament used [mm] = 1365.87
@@ -96,10 +90,7 @@ def test_prusaslicer_slices_each_default_part(part):
     from linkfinger.cad import export
     from linkfinger.cad.design import Design
     from linkfinger.cad.orientation import posed
-    from linkfinger.cad.printability import (
-        check_printability_in_best_orientation,
-        estimate_material,
-    )
+    from linkfinger.cad.printability import check_printability_in_best_orientation, estimate_material
 
     mesh = export.part_mesh(Design(), part)
     choice, _ = check_printability_in_best_orientation(mesh)

@@ -131,7 +131,8 @@ def test_side_profile_holes_sit_at_the_kinematic_points():
         for name in names:
             f, (x, y) = points[name]
             # A,B,H are in frames 0,1,2; a part's own points are at its frame, B/H at the far end
-            want.append((x, y) if f == frame[part] else ((DESIGN.linkage.AB if name == "B" else DESIGN.linkage.BH), 0.0))
+            far_end = DESIGN.linkage.AB if name == "B" else DESIGN.linkage.BH
+            want.append((x, y) if f == frame[part] else (far_end, 0.0))
         # a list of points: numpy compares it (pytest.approx refuses nested sequences from pytest 9.2)
         np.testing.assert_allclose(np.array(centres), np.array(sorted(want)), rtol=0.0, atol=1e-6)
         volume = solids.build_part(DESIGN, part).volume()

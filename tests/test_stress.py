@@ -4,19 +4,8 @@ import numpy as np
 import pytest
 
 from linkfinger.fea.materials import material
-from linkfinger.fea.sections import (
-    circle,
-    from_properties,
-    i_beam,
-    polygon_section,
-    rectangle,
-)
-from linkfinger.fea.stress import (
-    max_von_mises,
-    safety_factor,
-    sample_heights,
-    section_stresses,
-)
+from linkfinger.fea.sections import circle, from_properties, i_beam, polygon_section, rectangle
+from linkfinger.fea.stress import max_von_mises, safety_factor, sample_heights, section_stresses
 
 SQRT3 = math.sqrt(3.0)
 

@@ -7,13 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from linkfinger.fea.continuum import (
-    EdgeClamp,
-    EdgeTraction,
-    IsotropicMaterial,
-    mesh_polygon,
-    solve_plane_stress,
-)
+from linkfinger.fea.continuum import EdgeClamp, EdgeTraction, IsotropicMaterial, mesh_polygon, solve_plane_stress
 from linkfinger.fea.tapered import wedge_fibre_stresses
 
 THICKNESS = 16.0

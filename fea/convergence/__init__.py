@@ -8,18 +8,8 @@ log-log figure). ``richardson_triplet`` is the three-level procedure of Celik et
 from linkfinger.fea.convergence.plot import convergence_png, plot_convergence
 from linkfinger.fea.convergence.report import format_table
 from linkfinger.fea.convergence.results import QuantityResult, StudyResult
-from linkfinger.fea.convergence.richardson import (
-    Convergence,
-    TripletResult,
-    observed_order,
-    richardson_triplet,
-)
-from linkfinger.fea.convergence.study import (
-    LevelResult,
-    analyse_levels,
-    representative_h,
-    run_study,
-)
+from linkfinger.fea.convergence.richardson import Convergence, TripletResult, observed_order, richardson_triplet
+from linkfinger.fea.convergence.study import LevelResult, analyse_levels, representative_h, run_study
 
 __all__ = [
     "Convergence",

@@ -11,11 +11,7 @@ from types import MappingProxyType
 from tqdm import tqdm
 
 from linkfinger.fea.convergence.results import QuantityResult, StudyResult
-from linkfinger.fea.convergence.richardson import (
-    DEFAULT_ROUND_OFF,
-    DEFAULT_SAFETY_FACTOR,
-    richardson_triplet,
-)
+from linkfinger.fea.convergence.richardson import DEFAULT_ROUND_OFF, DEFAULT_SAFETY_FACTOR, richardson_triplet
 
 from ..errors import InputError, InputTypeError
 

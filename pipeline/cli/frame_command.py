@@ -5,19 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from linkfinger.fea.frame_toml import load_frame, result_to_dict
-from linkfinger.fea.sections import Section, from_properties
 from linkfinger.fea.solver import solve
 from linkfinger.fea.stress import max_von_mises
 from linkfinger.pipeline.report.model import text_table
 
 STATIONS = 21
-
-
-def _stress_section(section):
-    if isinstance(section, Section):
-        return section
-    return from_properties(section.A, section.I, section.depth, kappa=getattr(section, "kappa", 5 / 6),
-                           name=getattr(section, "name", "section"))
 
 
 def solve_frame_file(path) -> tuple[dict, str]:
@@ -30,7 +22,7 @@ def solve_frame_file(path) -> tuple[dict, str]:
         if member.kind == "beam":
             x = np.linspace(0.0, frame.length(name), STATIONS)
             forces = result.member_forces(name, x)
-            stresses[name] = max_von_mises(_stress_section(member.section), forces.N, forces.V, forces.M).value
+            stresses[name] = max_von_mises(member.section, forces.N, forces.V, forces.M).value
         elif member.kind in ("truss", "string"):
             stresses[name] = abs(result.end_forces[name].N_start) / member.section.A
     data = result_to_dict(result, von_mises=stresses.get)

@@ -12,13 +12,7 @@ from pathlib import Path
 
 from linkfinger.pipeline.config.loader import apply_override, default_toml, load_config
 from linkfinger.pipeline.errors import BAD_INPUT, FAILED_ANALYSIS, InputError
-from linkfinger.pipeline.output import (
-    OutputError,
-    figure_png,
-    json_safe,
-    prepare_directory,
-    write_atomic,
-)
+from linkfinger.pipeline.output import OutputError, figure_png, json_safe, prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
 
 EXIT_OK, EXIT_CHECK_FAILED, EXIT_BAD_INPUT = 0, 1, 2
@@ -122,11 +116,7 @@ def cmd_init(args) -> int:
 
 def cmd_kinematics(args) -> int:
     from linkfinger.cad import kinematics
-    from linkfinger.pipeline.report.kinematics import (
-        figures,
-        kinematics_data,
-        terminal_table,
-    )
+    from linkfinger.pipeline.report.kinematics import figures, kinematics_data, terminal_table
 
     config = load_config(args.config, args.overrides)
     linkage = config.design.linkage
@@ -153,14 +143,15 @@ def cmd_kinematics(args) -> int:
 
 def cmd_cad(args) -> int:
     from linkfinger.cad.kinematics import pose as kinematic_pose
+    from linkfinger.pipeline.parts.readiness import readiness, readiness_data, write_part_files
     from linkfinger.pipeline.report import parts as parts_report
 
     config = load_config(args.config, args.overrides)
     if args.pose is not None:
         kinematic_pose(config.design.linkage, *args.pose)  # a pose outside the stroke is bad input
-    written = parts_report.write_part_files(config, args.out, args.pose)
-    ready = parts_report.readiness(config, slice_parts=args.slice, progress=not args.json)
-    data = parts_report.readiness_data(ready)
+    written = write_part_files(config, args.out, args.pose)
+    ready = readiness(config, slice_parts=args.slice, progress=not args.json)
+    data = readiness_data(ready)
     data["files"] = {name: str(path) for name, path in written.items()}
     if args.json:
         print(json.dumps(json_safe(data), indent=2, allow_nan=False))
@@ -171,39 +162,44 @@ def cmd_cad(args) -> int:
 
 
 def cmd_fea(args) -> int:
-    from linkfinger.pipeline.report.fea import fea_data, run_fea, terminal_text
+    from linkfinger.pipeline.finger.load_case import run_fea
+    from linkfinger.pipeline.report.fea import fea_data, terminal_text
     from linkfinger.pipeline.report.fea_figures import deformed_figure, sweep_figure
+    from linkfinger.pipeline.verdict import evaluate
 
     config = load_config(args.config, args.overrides)
     if args.sweep is not None:
         _check_count("--sweep", args.sweep, 2, MAX_POSES)
     with progress_bar("fea sweep", args.sweep or config.fea.sweep_poses, quiet=args.json) as tick:
         detail, result_sweep = run_fea(config, args.pose, args.sweep, tick)
+    # the verdict is the gate's, over the configured sweep, whatever --sweep shows
+    own_sweep = args.sweep is None or args.sweep == config.fea.sweep_poses
+    verdict = evaluate(config, progress=not args.json, sweep_result=result_sweep if own_sweep else None)
     if args.out:
         out = prepare_directory(args.out)
         yield_strength = config.material.resolve().yield_strength
         write_atomic(out / "fea_deformed.png", figure_png(deformed_figure(detail, yield_strength)))
         write_atomic(out / "fea_sweep.png", figure_png(sweep_figure(result_sweep, config.check.min_fos)))
     if args.json:
-        print(json.dumps(json_safe(fea_data(config, detail, result_sweep)), indent=2, allow_nan=False))
+        print(json.dumps(json_safe(fea_data(config, detail, result_sweep, verdict)), indent=2, allow_nan=False))
     else:
-        print(terminal_text(config, detail, result_sweep))
-    return EXIT_OK
+        print(terminal_text(config, detail, result_sweep, verdict))
+    return EXIT_OK if verdict.passed else EXIT_CHECK_FAILED
 
 
 def cmd_check(args) -> int:
-    from linkfinger.pipeline.gate import run_gate
+    from linkfinger.pipeline.verdict import evaluate
 
     config = load_config(args.config, args.overrides)
     if args.min_fos is not None:
         config = apply_override(config, "check.min_fos", args.min_fos)
-    outcome = run_gate(config, progress=not args.json)
+    verdict = evaluate(config, progress=not args.json)
     if args.json:
-        print(json.dumps(json_safe(outcome), indent=2, allow_nan=False))
+        print(json.dumps(json_safe(verdict.to_dict()), indent=2, allow_nan=False))
     else:
-        for line in outcome["lines"]:
+        for line in verdict.lines:
             print(line)
-    return EXIT_OK if outcome["passed"] else EXIT_CHECK_FAILED
+    return EXIT_OK if verdict.passed else EXIT_CHECK_FAILED
 
 
 def cmd_converge(args) -> int:
@@ -236,17 +232,16 @@ def cmd_report(args) -> int:
 
     config = load_config(args.config, args.overrides)
     document = write_report(config, args.out)
-    failed = [s for s, body in document["sections"].items() if body.get("passed") is False]
-    print(f"report written to {args.out}/report.md and report.json")
-    for key in failed:
-        for reason in document["sections"][key]["reasons"]:
-            print(f"FAIL: {reason}")
-    return EXIT_CHECK_FAILED if failed else EXIT_OK
+    out = Path(args.out)
+    print(f"report written to {out / 'report.html'} (also report.md and report.json)")
+    for line in document["verdict"]["lines"]:
+        print(line)
+    return EXIT_OK if document["verdict"]["passed"] else EXIT_CHECK_FAILED
 
 
 COMMANDS = {
-    "init": cmd_init, "kinematics": cmd_kinematics, "cad": cmd_cad, "fea": cmd_fea, "check": cmd_check, "converge": cmd_converge,
-    "frame": cmd_frame, "report": cmd_report,
+    "init": cmd_init, "kinematics": cmd_kinematics, "cad": cmd_cad, "fea": cmd_fea, "check": cmd_check,
+    "converge": cmd_converge, "frame": cmd_frame, "report": cmd_report,
 }
 
 

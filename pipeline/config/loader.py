@@ -19,20 +19,9 @@ from pathlib import Path
 from typing import Any
 
 from linkfinger.cad.design import Design
-from linkfinger.cad.params import (
-    ParameterError,
-    check_fields,
-    check_value,
-    describe_range,
-    parameter_fields,
-)
+from linkfinger.cad.params import ParameterError, check_fields, check_value, describe_range, parameter_fields
 from linkfinger.cad.print_settings import PrintSettings, PrintSettingsError
-from linkfinger.pipeline.config.settings import (
-    CheckOptions,
-    FeaOptions,
-    LoadCase,
-    MaterialChoice,
-)
+from linkfinger.pipeline.config.settings import CheckOptions, FeaOptions, LoadCase, MaterialChoice
 from linkfinger.pipeline.errors import InputError
 
 

@@ -36,8 +36,10 @@ class MaterialChoice:
         None, kind=float, unit="MPa", gt=0.0, le=1e5, doc="yield strength the safety factor uses",
         auto="from the table",
     )
-    uts: float | None = param(None, kind=float, unit="MPa", gt=0.0, le=1e5, doc="ultimate tensile strength", auto="from the table")
-    density: float | None = param(None, kind=float, unit="g/cm^3", gt=0.0, le=30.0, doc="density", auto="from the table")
+    uts: float | None = param(None, kind=float, unit="MPa", gt=0.0, le=1e5, doc="ultimate tensile strength",
+                              auto="from the table")
+    density: float | None = param(None, kind=float, unit="g/cm^3", gt=0.0, le=30.0, doc="density",
+                                  auto="from the table")
 
     def resolve(self):
         overrides = {k: getattr(self, k) for k in ("E", "nu", "yield_strength", "uts", "density")}

@@ -1,5 +1,5 @@
-"""Mesh convergence of the finger frame: every member subdivided into n, 2n, 4n, ... elements (n = half the model default, so the
-default model is the second level).
+"""Mesh convergence of the finger frame: every member subdivided into n, 2n, 4n, ... elements (n = half
+the model default, so the default model is the second level).
 
 Refining the frame also samples the varying CAD section ever finer (each element takes the cut at
 its own middle), so the stepped beams converge to the real tapering phalanx. Quantities: tip

@@ -14,11 +14,7 @@ from linkfinger.fea.materials import material as table_material
 from linkfinger.fea.solver import solve
 from linkfinger.fea.stress import max_von_mises
 from linkfinger.pipeline.errors import AnalysisError
-from linkfinger.pipeline.finger.frame import (
-    FingerFrame,
-    build_finger_frame,
-    tip_force_vectors,
-)
+from linkfinger.pipeline.finger.frame import FingerFrame, build_finger_frame, tip_force_vectors
 from linkfinger.pipeline.finger.sections import finger_sections
 
 
@@ -101,7 +97,8 @@ def analyse_pose(config, sections, cd: float, dg: float) -> PoseResult:
     try:
         result = solve(model.frame)
     except FrameError as exc:
-        raise AnalysisError(f"the finger frame at CD = {cd:g}, DG = {dg:g} mm cannot carry the load case: {exc}") from None
+        raise AnalysisError(f"the finger frame at CD = {cd:g}, DG = {dg:g} mm cannot carry the load case: "
+                            f"{exc}") from None
     if len(result.slack_strings) == len(result.string_forces):
         raise AnalysisError(
             f"both strings go slack at CD = {cd:g}, DG = {dg:g} mm with loads.tip_angle = "

@@ -129,7 +129,7 @@ def _stepped(solid, start, end, name, count, half_depth=None):
                 continue
             candidates.append((_quick_modulus(polygons), station, polygons, label))
         chosen = None
-        for _, station, polygons, label in sorted(candidates, key=lambda c: c[0]):
+        for _, _station, polygons, label in sorted(candidates, key=lambda c: c[0]):
             try:
                 chosen = _to_section(polygons, label)
                 break

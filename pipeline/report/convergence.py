@@ -19,6 +19,10 @@ def _fmt(value, digits: int = 4) -> str:
     return "—" if value is None else f"{value:.{digits}g}"
 
 
+def _label(convergence) -> str:
+    return "" if convergence is None else f" ({convergence})"
+
+
 def markdown_tables(data: dict) -> str:
     """Station and hole tables (Markdown) for the report."""
     lines = ["| part | station | x (mm) | fibre | face slope | frame, flexure (MPa) | frame, tapered (MPa) "
@@ -33,7 +37,7 @@ def markdown_tables(data: dict) -> str:
                      f"{r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | {r['plane_von_mises']:.4g} | "
                      f"{_fmt(r['plane_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) | "
                      f"{_fmt(r['solid_von_mises'])} | {_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | "
-                     f"{_fmt(r['solid_gci_pct'], 2)}{'' if r['solid_convergence'] is None else ' (' + r['solid_convergence'] + ')'} |")
+                     f"{_fmt(r['solid_gci_pct'], 2)}{_label(r['solid_convergence'])} |")
     lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
               "value equals the flexure formula's where both faces are parallel."]
     lines += ["", "| part | bone sag over x (mm) | frame (µm) | 2D (µm) | 2D diff % | 2D GCI % | 3D (µm) | 3D diff % "
@@ -41,10 +45,12 @@ def markdown_tables(data: dict) -> str:
     for r in data["bone_sag"]:
         lines.append(f"| {r['part']} | {', '.join(f'{x:.4g}' for x in r['x_mm'])} | {1e3 * r['frame_mm']:.4g} | "
                      f"{1e3 * r['plane_mm']:.4g} | {_fmt(r['plane_diff_pct'], 3)} | {_fmt(r['plane_gci_pct'], 2)} | "
-                     f"{_fmt(None if r['solid_mm'] is None else 1e3 * r['solid_mm'])} | {_fmt(r['solid_diff_pct'], 3)} | "
+                     f"{_fmt(None if r['solid_mm'] is None else 1e3 * r['solid_mm'])} | "
+                     f"{_fmt(r['solid_diff_pct'], 3)} | "
                      f"{_fmt(r['solid_gci_pct'], 2)} |")
     lines += ["", "Sag: the displacement across the bone at mid-bone minus the chord through two points one "
-              "element from the joints, free of rigid-body motion. The 2D plate is full width everywhere, so its tongues "
+              "element from the joints, free of rigid-body motion. The 2D plate is full width everywhere, so its "
+              "tongues "
               "and fork cheeks are stiffer than the real ones the frame and the 3D model see."]
     lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
               "2D convergence | 2D GCI % | 3D convergence |", "|---|---|---|---|---|---|---|---|---|---|---|"]
@@ -53,7 +59,8 @@ def markdown_tables(data: dict) -> str:
         lines.append(f"| {r['part']} | {r['hole']} | {role} | {r['force_N']:.4g} | {r['peak_plane']:.4g} | "
                      f"{_fmt(r['peak_solid'])} | {r['nominal']:.4g} | {r['kt']:.3g} | {r['convergence']} | "
                      f"{_fmt(r['gci_pct'], 2)} | {r['solid_convergence'] or '—'} |")
-    moments = [f"{r['part']} {r['hole']}" for r in data["holes"] if abs(r["moment_Nmm"]) > 1e-6 * max(r["force_N"], 1.0)]
+    moments = [f"{r['part']} {r['hole']}" for r in data["holes"]
+               if abs(r["moment_Nmm"]) > 1e-6 * max(r["force_N"], 1.0)]
     if moments:
         lines += ["", f"Kt is relative to the pin force's net-section stress alone; {', '.join(moments)} also "
                   "carries the clamp moment, which dominates its peak."]
@@ -80,9 +87,11 @@ def terminal_text(data) -> str:
     if "verification" in data:
         kt = data["hole_kt"]
         lines += ["", "continuum verification (2D plane stress on each side profile; 3D P2 tetrahedra on "
-                  + ", ".join(data["verification"]["solid_parts"]) + "):", markdown_tables(data["verification"]["summary"]), "",
+                  + ", ".join(data["verification"]["solid_parts"]) + "):",
+                  markdown_tables(data["verification"]["summary"]), "",
                   f"hole FoS (frame pin force over the net section x Kt): {kt['hole_fos']:.2f} at "
-                  f"{kt['governing_hole']}; frame FoS {kt['frame_fos']:.2f}; the gate uses {kt['fos']:.2f}: {kt['uses']}"]
+                  f"{kt['governing_hole']}; frame FoS {kt['frame_fos']:.2f}; the gate uses {kt['fos']:.2f}: "
+                  f"{kt['uses']}"]
     return "\n".join(lines)
 
 

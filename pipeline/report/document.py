@@ -5,19 +5,19 @@ from __future__ import annotations
 import datetime
 import json
 import multiprocessing
+import os
+import shutil
+import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from importlib import metadata
 from pathlib import Path
 
-from linkfinger.pipeline.config.loader import (
-    Config,
-    differences,
-    parameters_hash,
-    to_mapping,
-)
+from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
 from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
 from linkfinger.pipeline.continuum.verification import verification
+from linkfinger.pipeline.finger.load_case import run_fea
 from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
+from linkfinger.pipeline.parts.readiness import readiness
 from linkfinger.pipeline.progress import progress_bar
 from linkfinger.pipeline.report.convergence import convergence_section
 from linkfinger.pipeline.report.fea import fea_section
@@ -26,6 +26,7 @@ from linkfinger.pipeline.report.kinematics import kinematics_section
 from linkfinger.pipeline.report.model import Section, markdown_table
 from linkfinger.pipeline.report.part_figures import pictures_section
 from linkfinger.pipeline.report.parts import parts_section
+from linkfinger.pipeline.verdict import Verdict, decide
 
 SCHEMA_VERSION = 1
 
@@ -63,8 +64,8 @@ def provenance(config: Config) -> dict:
     }
 
 
-def build_sections(config: Config, out: Path, tick=lambda: None) -> list[Section]:
-    """Every section, in reading order; later sections reuse what earlier ones computed.
+def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[Section], Verdict]:
+    """Every section, in reading order, and the verdict; later sections reuse what earlier ones computed.
 
     The continuum verification (the slowest part) runs in a second process while the other
     sections are built. ``tick`` is called after each section (progress).
@@ -73,45 +74,73 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> list[Section
         tick()
         return section
 
-    fea = step(fea_section(config))
-    worst = fea.data["sweep"]["worst_pose"]
-    pose = (worst["CD"], worst["DG"])
+    detail, result_sweep = run_fea(config)
+    pose = (result_sweep.worst.CD, result_sweep.worst.DG)
     # spawn, not fork: the parent may already run MKL/OpenMP threads (PARDISO), which a fork copies
     # half-initialised
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
         verified = pool.submit(verification, config, pose)
+        ready = readiness(config, slice_parts=True)
+        kt = hole_kt_factors(config, pose)
+        verdict = decide(config, result_sweep, kt, ready if config.check.require_print_ready else None)
         sections = [
             step(parameters_section(config)),
             step(kinematics_section(config)),
-            step(parts_section(config, out)),
+            step(parts_section(config, out, ready)),
             step(pictures_section(config)),
-            fea,
+            step(fea_section(config, detail, result_sweep, kt, verdict)),
         ]
-        kt = hole_kt_factors(config, pose)
         verified = verified.result()
     for name, data in verified["fields"].items():
         write_atomic(out / "fields" / name, data)
-    return sections + [step(convergence_section(config, pose=pose, verified=verified, kt=kt))]
+    return sections + [step(convergence_section(config, pose=pose, verified=verified, kt=kt))], verdict
 
 
 def write_report(config: Config, out: str | Path, progress: bool = True) -> dict:
-    """Write report.html, report.md, report.json, figures/ and parts/ under ``out``; return the JSON."""
+    """Write report.html, report.md, report.json, figures/, fields/ and parts/ under ``out``; return the JSON.
+
+    Everything is built in a staging folder inside ``out`` and moved into place only once the whole
+    report exists, so a failure leaves ``out`` as it was (never a report with missing pieces).
+    """
     out = prepare_directory(out)
+    stage = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
+    try:
+        document = _write_report(config, stage, progress)
+        for path in sorted(p for p in stage.rglob("*") if p.is_file()):
+            target = out / path.relative_to(stage)
+            prepare_directory(target.parent, what="output directory")
+            os.replace(path, target)
+    finally:
+        shutil.rmtree(stage, ignore_errors=True)
+    return document
+
+
+def _write_report(config: Config, out: Path, progress: bool) -> dict:
     with progress_bar("report sections", 6, quiet=not progress) as tick:
-        sections = build_sections(config, out, tick)
+        sections, verdict = build_sections(config, out, tick)
     prov = provenance(config)
     document = {
         "schema_version": SCHEMA_VERSION,
         "provenance": prov,
+        "verdict": verdict.to_dict(),
         "sections": {s.key: {"title": s.title, "passed": s.passed, "reasons": s.reasons, **s.data} for s in sections},
     }
     for section in sections:
         for name, png in section.figures.items():
             write_atomic(out / "figures" / name, png)
-    md = ["# linkfinger report", "", f"linkfinger {prov['linkfinger_version']}, parameters {prov['parameters_hash']}, {prov['date']}", ""]
+    md = ["# linkfinger report", "",
+          f"linkfinger {prov['linkfinger_version']}, parameters {prov['parameters_hash']}, {prov['date']}", "",
+          f"**{verdict.summary}**", ""]
+    md += [f"- {reason}" for reason in verdict.reasons] + ([""] if verdict.reasons else [])
     for section in sections:
         md += [f"## {section.title}", "", section.markdown, ""]
     write_atomic(out / "report.md", "\n".join(md))
     write_atomic(out / "report.json", json.dumps(json_safe(document), indent=2, allow_nan=False))
-    write_atomic(out / "report.html", render_html(sections, prov))
+    write_atomic(out / "report.html", render_html(sections, prov, verdict_box(verdict)))
     return document
+
+
+def verdict_box(verdict: Verdict) -> dict:
+    """The verdict as the HTML verdict box takes it."""
+    return {"passed": verdict.passed, "fos": verdict.fos, "min_fos": verdict.min_fos,
+            "print_ready": verdict.print_ready, "reasons": list(verdict.reasons)}

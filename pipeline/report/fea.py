@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
-from linkfinger.pipeline.finger.load_case import run_fea
 from linkfinger.pipeline.output import figure_png
 from linkfinger.pipeline.report.fea_figures import deformed_figure, sweep_figure
 from linkfinger.pipeline.report.model import Section, markdown_table, text_table
@@ -31,7 +29,8 @@ def member_rows(result, yield_strength):
     return rows
 
 
-def fea_data(config, detail, result_sweep) -> dict:
+def fea_data(config, detail, result_sweep, verdict) -> dict:
+    """What `fea --json` prints and the report's FEA section holds; ``passed`` is the verdict's."""
     material = config.material.resolve()
     return {
         "load_case": {**{k: getattr(config.loads, k) for k in vars(config.loads)}, "material": material.name,
@@ -39,17 +38,19 @@ def fea_data(config, detail, result_sweep) -> dict:
         "pose": detail.to_dict(),
         "sweep": result_sweep.to_dict(),
         "min_fos": config.check.min_fos,
-        "passed": result_sweep.worst.fos >= config.check.min_fos,
+        "verdict": verdict.to_dict(),
+        "passed": verdict.passed,
     }
 
 
-def terminal_text(config, detail, result_sweep) -> str:
+def terminal_text(config, detail, result_sweep, verdict) -> str:
     material = config.material.resolve()
     w = detail.worst
     lines = [
         load_case_text(config),
         "",
-        f"pose CD = {detail.CD:.2f} mm, DG = {detail.DG:.2f} mm (PIP {detail.pip_deg:.1f}°, DIP {detail.dip_deg:.1f}°):",
+        f"pose CD = {detail.CD:.2f} mm, DG = {detail.DG:.2f} mm "
+        f"(PIP {detail.pip_deg:.1f}°, DIP {detail.dip_deg:.1f}°):",
         f"  max von Mises {detail.max_von_mises:.2f} MPa in {w.element} ({w.part}) at {w.station:.2f} mm, "
         f"{w.fibre} fibre; FoS {detail.fos:.2f}",
         f"  max displacement {detail.max_displacement:.3f} mm at {detail.max_displacement_node}; "
@@ -60,17 +61,19 @@ def terminal_text(config, detail, result_sweep) -> str:
         "",
         text_table(MEMBER_HEADERS, member_rows(detail, material.yield_strength)[:10], ".2f"),
         "",
-        f"sweep over {len(result_sweep.poses)} poses: worst FoS {result_sweep.worst.fos:.2f} at PIP "
-        f"{result_sweep.worst.pip_deg:.1f}°, DIP {result_sweep.worst.dip_deg:.1f}° "
-        f"(required {config.check.min_fos:g})",
+        f"sweep over {len(result_sweep.poses)} poses: worst frame FoS {result_sweep.worst.fos:.2f} at PIP "
+        f"{result_sweep.worst.pip_deg:.1f}°, DIP {result_sweep.worst.dip_deg:.1f}°",
+        "",
+        *verdict.lines,
     ]
     return "\n".join(lines)
 
 
-def fea_section(config) -> Section:
-    detail, result_sweep = run_fea(config)
+def fea_section(config, detail, result_sweep, kt: dict, verdict) -> Section:
+    """The FEA section at the sweep's worst pose ``detail``; ``kt`` is the hole Kt there. Its pass/fail
+    claim is the verdict's strength part (print readiness is the parts section's)."""
     material = config.material.resolve()
-    data = fea_data(config, detail, result_sweep)
+    data = fea_data(config, detail, result_sweep, verdict)
     sweep_rows = [[p.pip_deg, p.dip_deg, p.CD, p.DG, p.max_von_mises, p.fos, p.member,
                    *[p.string_forces.get(s, 0.0) for s in ("CD", "DG")]] for p in result_sweep.poses]
     md = "\n".join(
@@ -104,13 +107,9 @@ def fea_section(config) -> Section:
         "fea_deformed.png": figure_png(deformed_figure(detail, material.yield_strength)),
         "fea_sweep.png": figure_png(sweep_figure(result_sweep, config.check.min_fos)),
     }
-    kt = hole_kt_factors(config, (result_sweep.worst.CD, result_sweep.worst.DG))
-    data.update(gate_fos=kt["fos"], fos_uses=kt["uses"], hole_fos=kt["hole_fos"],
-                passed=kt["fos"] >= config.check.min_fos)
-    md += (f"\n\n**Safety factor the gate uses: {kt['fos']:.2f}** ({kt['uses']}; the pin holes measured in "
-           f"the continuum verification give {kt['hole_fos']:.2f} at {kt['governing_hole']}).")
-    reasons = [] if data["passed"] else [
-        f"worst-case safety factor {kt['fos']:.2f} ({kt['uses']}) at PIP {result_sweep.worst.pip_deg:.1f}° "
-        f"is below check.min_fos = {config.check.min_fos:g}"
-    ]
-    return Section("fea", "Frame FEA of the load case", md, data, figures, data["passed"], reasons)
+    data.update(gate_fos=verdict.fos, fos_uses=verdict.governs, hole_fos=verdict.hole_fos)
+    md += (f"\n\n**Safety factor the gate uses: {verdict.fos:.2f}** ({verdict.governs}; the pin holes measured "
+           f"in the continuum verification give {verdict.hole_fos:.2f} at {kt['governing_hole']}).")
+    strength_ok = not verdict.strength_reasons
+    return Section("fea", "Frame FEA of the load case", md, data, figures, strength_ok,
+                   list(verdict.strength_reasons))

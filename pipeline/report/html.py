@@ -57,7 +57,7 @@ def render_html(sections, provenance: dict, verdict: dict | None = None) -> str:
     """The whole report as one HTML document (str).
 
     ``verdict`` defaults to ``verdict_from_sections(sections)``; keys given (e.g. the dict of
-    ``pipeline.gate.run_gate``: passed, fos, min_fos, reasons) override the derived ones.
+    ``report.document.verdict_box``: passed, fos, min_fos, print_ready, reasons) override the derived ones.
     """
     if not isinstance(provenance, dict):
         raise TypeError(f"provenance: expected a dict, got {type(provenance).__name__}")
@@ -122,7 +122,8 @@ def _masthead(provenance: dict) -> str:
     dep_items = "".join(f"<li><span>{_esc(name)}</span> {_esc(version)}</li>" for name, version in deps.items())
     return (
         '<header class="masthead">'
-        '<div class="kicker">Underactuated linkage prosthetic finger &middot; structural and print-readiness report</div>'
+        '<div class="kicker">Underactuated linkage prosthetic finger &middot; structural and print-readiness '
+        'report</div>'
         "<h1>linkfinger report</h1>"
         '<dl class="provenance">'
         f"<div><dt>version</dt><dd>{_esc(provenance.get('linkfinger_version'))}</dd></div>"
@@ -152,7 +153,8 @@ def _verdict_box(verdict: dict, changed: dict) -> str:
         items = "".join(f"<li><code>{_esc(name)}</code> = <strong>{_esc(entry.get('value'))}</strong> "
                         f"(default {_esc(entry.get('default'))})</li>" if isinstance(entry, dict)
                         else f"<li><code>{_esc(name)}</code></li>" for name, entry in changed.items())
-        note = f'<div class="changed-note"><strong>{len(changed)} parameter(s) differ from the defaults:</strong><ul>{items}</ul></div>'
+        note = (f'<div class="changed-note"><strong>{len(changed)} parameter(s) differ from the defaults:'
+                f'</strong><ul>{items}</ul></div>')
     else:
         note = '<div class="changed-note muted">All parameters are at their defaults.</div>'
     return (
@@ -165,7 +167,8 @@ def _verdict_box(verdict: dict, changed: dict) -> str:
 
 def _fos_tile(fos, min_fos) -> str:
     if fos is None:
-        return '<div class="tile none"><div class="tile-label">worst-case safety factor</div><div class="tile-value">n/a</div></div>'
+        return ('<div class="tile none"><div class="tile-label">worst-case safety factor</div>'
+                '<div class="tile-value">n/a</div></div>')
     ok = None if min_fos is None else fos >= min_fos
     limit = "" if min_fos is None else f'<div class="tile-sub">required &ge; {_esc(format(min_fos, "g"))}</div>'
     return (f'<div class="tile {_VERDICT_TEXT[ok][1]}"><div class="tile-label">worst-case safety factor</div>'
@@ -378,7 +381,8 @@ h1 { margin: .2rem 0 .6rem; font-size: 2rem; letter-spacing: -.01em; }
 .toc ol { margin: 0; padding-left: 1.3rem; columns: 2; }
 .toc a { color: var(--accent); text-decoration: none; } .toc a:hover { text-decoration: underline; }
 .report-section { margin: 2rem 0; }
-.report-section > h2 { font-size: 1.45rem; margin: 0 0 .8rem; padding-bottom: .3rem; border-bottom: 1px solid var(--line); }
+.report-section > h2 { font-size: 1.45rem; margin: 0 0 .8rem; padding-bottom: .3rem;
+  border-bottom: 1px solid var(--line); }
 h3 { font-size: 1.15rem; margin: 1.5rem 0 .5rem; } h4, h5, h6 { font-size: 1rem; }
 code { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, monospace; font-size: .88em;
   background: var(--zebra); padding: .05rem .3rem; border-radius: 4px; }
@@ -393,7 +397,8 @@ tbody tr:hover { background: #e7f0fb; }
 td.num, th.num { text-align: right; white-space: nowrap; }
 .table-wrap.narrow { max-width: 44rem; }
 td.good { color: var(--pass); font-weight: 600; } td.bad { color: #fff; background: var(--fail); font-weight: 700; }
-tr.changed, tbody tr.changed:nth-child(even) { background: var(--changed); box-shadow: inset 4px 0 0 var(--changed-edge); }
+tr.changed, tbody tr.changed:nth-child(even) { background: var(--changed);
+  box-shadow: inset 4px 0 0 var(--changed-edge); }
 tr.changed td:first-child { font-weight: 700; }
 figure { margin: 1.2rem 0; }
 figure img { display: block; width: 100%; height: auto; max-height: 92vh; object-fit: contain; background: #fff;
@@ -401,7 +406,8 @@ figure img { display: block; width: 100%; height: auto; max-height: 92vh; object
 figcaption { font-size: .85rem; color: var(--muted); margin-top: .35rem; text-align: center; }
 img.inline { max-height: 1.2em; vertical-align: middle; }
 .missing-figure { color: var(--fail); font-style: italic; }
-footer { margin-top: 2.5rem; padding-top: .8rem; border-top: 1px solid var(--line); font-size: .8rem; color: var(--muted); }
+footer { margin-top: 2.5rem; padding-top: .8rem; border-top: 1px solid var(--line); font-size: .8rem;
+  color: var(--muted); }
 @media print {
   body { background: #fff; } .page { box-shadow: none; max-width: none; }
   .table-wrap.long { max-height: none; overflow: visible; } th { position: static; }

@@ -4,10 +4,7 @@ from __future__ import annotations
 
 from linkfinger.cad import kinematics, mobility
 from linkfinger.pipeline.output import figure_png
-from linkfinger.pipeline.report.kinematics_figures import (
-    coordinates_figure,
-    trajectories_figure,
-)
+from linkfinger.pipeline.report.kinematics_figures import coordinates_figure, trajectories_figure
 from linkfinger.pipeline.report.model import Section, markdown_table, text_table
 
 TABLE_HEADERS = ["CD mm", "DG mm", "PIP deg", "DIP deg", "EF mm", "FI mm", "Kx mm", "Ky mm"]

@@ -5,12 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from linkfinger.cad.slicer import find_prusa_slicer
-from linkfinger.pipeline.parts.readiness import (
-    failure_reasons,
-    readiness,
-    readiness_data,
-    write_part_files,
-)
+from linkfinger.pipeline.parts.readiness import failure_reasons, readiness_data, write_part_files
 from linkfinger.pipeline.report.model import Section, markdown_table, text_table
 
 CHECK_HEADERS = ["part", "check", "value", "limit", "unit", "pass"]
@@ -63,9 +58,10 @@ def terminal_text(ready: dict) -> str:
     return "\n".join(lines + [verdict])
 
 
-def parts_section(config, out: Path, slice_parts: bool = True) -> Section:
+def parts_section(config, out: Path, ready: dict) -> Section:
+    """The parts section for the print readiness ``ready`` (parts.readiness.readiness); writes the part
+    files to ``out/parts``. It claims pass/fail only when the gate requires print readiness."""
     write_part_files(config, out / "parts")
-    ready = readiness(config, slice_parts)
     data = readiness_data(ready)
     c = ready["clearance"]
     md = "\n".join([
@@ -79,6 +75,8 @@ def parts_section(config, out: Path, slice_parts: bool = True) -> Section:
         "",
         slicer_status(ready),
         "",
-        markdown_table(["part", "print time", "filament", "length"], slicer_rows(ready)) if slicer_rows(ready) else "",
+        markdown_table(["part", "print time", "filament", "length"], slicer_rows(ready)) if slicer_rows(ready)
+        else "",
     ])
-    return Section("parts", "Parts and print readiness", md, data, {}, data["passed"], data["reasons"])
+    claim = data["passed"] if config.check.require_print_ready else None
+    return Section("parts", "Parts and print readiness", md, data, {}, claim, data["reasons"])
