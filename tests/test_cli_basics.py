@@ -71,16 +71,38 @@ def test_init_writes_a_loadable_file(tmp_path, capsys):
     assert main(["init", str(path), "--force"]) == 0
 
 
-def test_report_writes_markdown_json_and_figures(tmp_path):
+def test_report_writes_markdown_json_and_figures(tmp_path, capsys):
     assert main(["report", "--out", str(tmp_path)]) == 0
     doc = json.loads((tmp_path / "report.json").read_text())
     assert doc["sections"]["kinematics"]["poses"][0]["pip_deg"] == pytest.approx(180.0)
     md = (tmp_path / "report.md").read_text()
     assert "## Kinematics" in md
+    # the verdict, as check decides it, in the JSON, the Markdown and on stdout
+    verdict = doc["verdict"]
+    assert verdict["passed"] and verdict["lines"][0].startswith("PASS: worst-case FoS")
+    assert f"**{verdict['summary']}**" in md
+    out = capsys.readouterr().out.splitlines()
+    assert out[0] == f"report written to {tmp_path / 'report.html'} (also report.md and report.json)"
+    assert out[1:] == verdict["lines"]
     for line in md.splitlines():
         if line.startswith("!["):
             assert (tmp_path / line.split("(")[1].rstrip(")")).exists()
     assert not list(tmp_path.rglob("*.tmp"))
+
+
+def test_a_report_that_fails_midway_leaves_nothing_behind(tmp_path, capsys, monkeypatch):
+    """The parts are written before the pictures are drawn: a failure there must not leave them."""
+    from linkfinger.pipeline.errors import AnalysisError
+    from linkfinger.pipeline.report import document
+
+    def broken(config):
+        raise AnalysisError("pictures could not be drawn")
+
+    monkeypatch.setattr(document, "pictures_section", broken)
+    out = tmp_path / "report"
+    assert main(["report", "--out", str(out), "--set", "fea.solid_verification=false"]) == 2
+    assert "pictures could not be drawn" in capsys.readouterr().err
+    assert list(out.rglob("*")) == []
 
 
 def test_report_into_unwritable_location(tmp_path, capsys):
