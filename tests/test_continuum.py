@@ -32,8 +32,9 @@ from linkfinger.fea.continuum import (
     tetrahedralize_surface,
 )
 from linkfinger.fea.continuum.assembly import assemble_stiffness
-from linkfinger.fea.continuum.plane_stress import p2_basis as p2_basis_2d
-from linkfinger.fea.continuum.solid3d import p2_basis as p2_basis_3d
+from linkfinger.fea.continuum.base import p2_basis
+
+p2_basis_2d = p2_basis_3d = p2_basis  # one P2 basis for triangles and tetrahedra
 
 PLA = IsotropicMaterial(E=3500.0, nu=0.36)
 

@@ -4,6 +4,7 @@ General toolkit: geometry comes in as polygons (mm) or closed triangle surfaces;
 and loads are data with `where` predicates on coordinates. Units: mm, N, MPa.
 """
 
+from .base import ContinuumResult, p2_basis
 from .materials import IsotropicMaterial, von_mises_3d, von_mises_plane_stress
 from .meshing import (
     Circle,
@@ -17,6 +18,8 @@ from .plane_stress import (
     EdgeClamp,
     EdgePressure,
     EdgeTraction,
+    HoleTorque,
+    PatchForce,
     PinnedHole,
     PlaneStressResult,
     PointSupport,
@@ -26,9 +29,11 @@ from .plane_stress import (
 from .results import PeakStress
 from .solid3d import (
     CylinderBearingLoad,
+    CylinderTorque,
     FaceClamp,
     FaceForce,
     FaceTraction,
+    PatchClamp,
     SolidResult,
     solve_solid,
 )
@@ -36,14 +41,19 @@ from .solid3d import (
 __all__ = [
     "BearingLoad",
     "Circle",
+    "ContinuumResult",
     "CylinderBearingLoad",
+    "CylinderTorque",
     "EdgeClamp",
     "EdgePressure",
     "EdgeTraction",
     "FaceClamp",
     "FaceForce",
     "FaceTraction",
+    "HoleTorque",
     "IsotropicMaterial",
+    "PatchClamp",
+    "PatchForce",
     "PeakStress",
     "PinnedHole",
     "PlaneStressResult",
@@ -53,6 +63,7 @@ __all__ = [
     "SolidResult",
     "load_surface",
     "mesh_polygon",
+    "p2_basis",
     "solve_plane_stress",
     "solve_solid",
     "tetrahedralize_surface",

@@ -176,3 +176,68 @@ def pin_constraint_rows(basis: CellBasis, center, radius: float, reaction_direct
     rows = np.concatenate([np.zeros(nz.size, int), np.ones(nz.size, int)])
     cols = np.concatenate([2 * nz, 2 * nz + 1])
     return sp.csr_matrix((np.concatenate([w_nz, w_nz]), (rows, cols)), shape=(2, 2 * basis.N))
+
+
+def _edge_points(basis: CellBasis, facets: np.ndarray):
+    """(start (2, n), end (2, n), Gauss points (2, n, q), weights ds (n, q)) of the given edges."""
+    mesh = basis.mesh
+    a, b = mesh.p[:, mesh.facets[0, facets]], mesh.p[:, mesh.facets[1, facets]]
+    s, w = 0.5 * (_GAUSS_S + 1.0), 0.5 * _GAUSS_W
+    x = a[:, :, None] + (b - a)[:, :, None] * s  # (2, n, q)
+    ds = np.linalg.norm(b - a, axis=0)[:, None] * w[None, :]
+    return a, b, x, ds
+
+
+def wall_torque(basis: CellBasis, facets: np.ndarray, center, moment: float, thickness: float):
+    """Tangential traction (callable, MPa) on a hole wall whose moment about `center` on the
+    given (meshed, straight) wall edges is exactly `moment` (N mm, counter-clockwise).
+
+    A uniform shear tau tangential to the circle about the centre has, on a chord, the lever
+    |x - c| at every point (the tangent is perpendicular to x - c), so M = tau t sum int |x - c| ds,
+    integrated with the Gauss rule `edge_load` uses."""
+    _, _, x, ds = _edge_points(basis, facets)
+    c = np.asarray(center, dtype=float).reshape(2, 1, 1)
+    unit_moment = float((np.linalg.norm(x - c, axis=0) * ds).sum()) * thickness  # moment of tau = 1 MPa
+    if not unit_moment > 0:
+        raise InputError(f"hole wall about center={tuple(center)} is invalid for a torque: its edges have no lever arm")
+    tau = moment / unit_moment
+    cx, cy = center
+
+    def traction(xy):
+        dx, dy = xy[0] - cx, xy[1] - cy
+        r = np.hypot(dx, dy)
+        return tau * np.array([-dy / r, dx / r])
+
+    return traction
+
+
+def patch_traction(basis: CellBasis, point, force, radius: float, thickness: float):
+    """(facets, traction callable (MPa)) putting `force` (N) on the boundary edges whose midpoints
+    lie within `radius` of `point`.
+
+    The density is linear in the lever arm about the point, w = a + b m(x) with m = (x - point) x
+    force direction, chosen so that the resultant is the force and its moment about the point is
+    zero on the meshed edges: the patch of a curved, unsymmetrically meshed pad then carries a
+    point load exactly, with no spurious moment for the supports to take."""
+    px, py = point
+    fvec = np.asarray(force, dtype=float)
+    norm = float(np.linalg.norm(fvec))
+    unit = fvec / norm if norm > 0 else np.array([1.0, 0.0])
+    facets = boundary_edges(basis, lambda x: np.hypot(x[0] - px, x[1] - py) <= radius)
+    if facets.size == 0:
+        raise InputError(f"patch at point={tuple(point)} radius={radius} mm is invalid: no boundary edge lies within it")
+    _, _, x, ds = _edge_points(basis, facets)
+    lever = (x[0] - px) * unit[1] - (x[1] - py) * unit[0]
+    i0, i1, i2 = ds.sum(), (lever * ds).sum(), (lever * lever * ds).sum()
+    det = i0 * i2 - i1 * i1
+    if not det > 1e-12 * i0 * i2:
+        raise InputError(f"patch at point={tuple(point)} radius={radius} mm is invalid: its edges lie on one line "
+                         "through the point along the force, so the force's moment cannot be made zero")
+    alpha, beta = np.linalg.solve([[i0, i1], [i1, i2]], [1.0, 0.0])
+
+    def traction(xy):
+        m = (xy[0] - px) * unit[1] - (xy[1] - py) * unit[0]
+        density = (alpha + beta * m) / thickness
+        return np.array([fvec[0] * density, fvec[1] * density])
+
+    return facets, traction

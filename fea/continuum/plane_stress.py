@@ -1,32 +1,25 @@
 """2D plane-stress linear elasticity with quadratic (P2) triangles.
 
 Supports and loads are plain data (dataclasses below); `where` predicates take an
-array x of shape (2, n) (mm) and return a boolean array, like scikit-fem's.
+array x of shape (2, n) (mm) and return a boolean array, like scikit-fem's. The result, its
+stress recovery and the solve are shared with the 3D model (``base``).
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-from skfem import CellBasis, ElementTriP2, MeshTri
+from skfem import CellBasis, MeshTri
 
 from ..errors import InputError
 from . import boundary2d as bd
 from .assembly import assemble_stiffness
+from .base import ContinuumResult, p2_basis, solve_supported, vector_dofs
 from .materials import IsotropicMaterial, von_mises_plane_stress
-from .recovery import (
-    averaged_nodal_stress,
-    element_dof_coordinates,
-    element_nodal_stress,
-    interpolate_nodal,
-    quadrature_stress,
-    stress_at_points,
-)
-from .results import PeakStress, peak_in_disc, validate_components
-from .solve import solve_constrained
+from .recovery import quadrature_stress
 
 Predicate = Callable[[np.ndarray], np.ndarray]
 
@@ -107,94 +100,56 @@ class BearingLoad:
             raise InputError(f"BearingLoad force={self.force!r} N is invalid: must be finite and >= 0 (use direction_deg to reverse)")
 
 
+@dataclass(frozen=True)
+class HoleTorque:
+    """Moment (N mm, counter-clockwise) on the hole wall (center, radius): a uniform tangential
+    shear whose moment on the meshed wall chords is exactly `moment` (``boundary2d.wall_torque``)."""
+
+    center: tuple[float, float]
+    radius: float
+    moment: float
+
+    def __post_init__(self) -> None:
+        if not math.isfinite(self.moment):
+            raise InputError(f"HoleTorque moment={self.moment!r} N mm is invalid: must be finite")
+
+
+@dataclass(frozen=True)
+class PatchForce:
+    """Force (N) on the boundary edges whose midpoints lie within `radius` of `point`, spread so
+    that on the meshed edges its resultant is the force and its moment about the point is zero
+    (``boundary2d.patch_traction``): a point load on a curved, unevenly meshed contact patch."""
+
+    point: tuple[float, float]
+    force: tuple[float, float]
+    radius: float
+
+    def __post_init__(self) -> None:
+        if not all(math.isfinite(v) for v in self.force) or not (math.isfinite(self.radius) and self.radius > 0):
+            raise InputError(f"PatchForce force={self.force!r} N, radius={self.radius!r} mm is invalid: "
+                             "must be finite, with radius > 0")
+
+
 Support = EdgeClamp | RegionClamp | PointSupport | PinnedHole
-Load = EdgeTraction | EdgePressure | BearingLoad
+Load = EdgeTraction | EdgePressure | BearingLoad | HoleTorque | PatchForce
 
 
 @dataclass
-class PlaneStressResult:
-    basis: CellBasis
-    material: IsotropicMaterial
-    thickness: float
-    u: np.ndarray  # interleaved vector dofs (x, y) over P2 scalar dofs
-    reactions: dict[str, tuple[float, float]]
-    solver_info: dict = field(default_factory=dict)
+class PlaneStressResult(ContinuumResult):
+    thickness: float = 1.0  # mm, the plate's
 
-    @property
-    def mesh(self) -> MeshTri:
-        return self.basis.mesh
-
-    @property
-    def displacement(self) -> np.ndarray:
-        """(n_vertices, 2) displacement at mesh vertices (mm)."""
-        return self.u.reshape(-1, 2)[self.basis.nodal_dofs[0]]
-
-    def displacement_at(self, points) -> np.ndarray:
-        """(2, n) displacement at points (2, n) (mm)."""
-        return interpolate_nodal(self.basis, self.u.reshape(-1, 2).T, np.asarray(points, dtype=float))
-
-    def _element_stress(self) -> np.ndarray:
-        if not hasattr(self, "_cache_elem"):
-            self._cache_elem = element_nodal_stress(self.basis, self.u, self.material.plane_stress_matrix())
-        return self._cache_elem
-
-    def nodal_stress(self) -> np.ndarray:
-        """(3, N) averaged (xx, yy, xy) stress at every P2 node (MPa)."""
-        return averaged_nodal_stress(self.basis, self._element_stress())
-
-    def von_mises_nodal(self) -> np.ndarray:
-        return von_mises_plane_stress(self.nodal_stress())
+    KIND = "plane_stress_p2"
 
     def quadrature_von_mises(self) -> tuple[np.ndarray, np.ndarray]:
         """(coordinates (2, nel, nq), von Mises (nel, nq)) at the stiffness quadrature points."""
-        xy, stress = quadrature_stress(self.basis, self.u, self.material.plane_stress_matrix())
+        xy, stress = quadrature_stress(self.basis, self.u, self.stress_matrix())
         return xy, von_mises_plane_stress(stress)
 
-    def stress_at(self, points, recovery: str = "averaged") -> np.ndarray:
-        """(3, n) stress at points (2, n); recovery 'averaged' (smoothed) or 'element' (raw)."""
-        pts = np.asarray(points, dtype=float)
-        if recovery == "element":
-            return stress_at_points(self.basis, self.u, self.material.plane_stress_matrix(), pts)
-        if recovery == "averaged":
-            return interpolate_nodal(self.basis, self.nodal_stress(), pts)
-        raise InputError(f"recovery={recovery!r} is invalid: must be 'averaged' or 'element'")
-
-    def von_mises_at(self, points, recovery: str = "averaged") -> np.ndarray:
-        return von_mises_plane_stress(self.stress_at(points, recovery))
-
-    def peak_von_mises(self, center=None, radius: float | None = None, averaged: bool = False) -> PeakStress:
-        """Largest von Mises over element nodes (raw, or averaged) within `radius` of `center`."""
-        if averaged:
-            vm, xy = self.von_mises_nodal(), self.basis.doflocs
-        else:
-            vm = von_mises_plane_stress(self._element_stress()).ravel()
-            xy = element_dof_coordinates(self.basis).reshape(2, -1)
-        return peak_in_disc(vm, xy, center, radius)
-
-    def to_dict(self) -> dict:
-        peak = self.peak_von_mises()
-        disp = self.displacement
-        return {
-            "kind": "plane_stress_p2",
-            "n_vertices": int(self.mesh.p.shape[1]),
-            "n_elements": int(self.mesh.t.shape[1]),
-            "n_dofs": int(self.u.size),
-            "thickness_mm": self.thickness,
-            "material": self.material.to_dict(),
-            "max_displacement_mm": float(np.linalg.norm(disp, axis=1).max()),
-            "peak_von_mises": peak.to_dict(),
-            "reactions_N": {k: list(v) for k, v in self.reactions.items()},
-            "solver": dict(self.solver_info),
-        }
-
-
-def p2_basis(mesh: MeshTri) -> CellBasis:
-    """Scalar P2 basis with a quadrature exact for the affine P2 stiffness."""
-    return CellBasis(mesh, ElementTriP2(), intorder=2)
+    def _extra_dict(self) -> dict:
+        return {"thickness_mm": self.thickness}
 
 
 def _support_dofs(basis: CellBasis, s) -> np.ndarray:
-    comps = validate_components(s.components, 2, type(s).__name__)
     if isinstance(s, EdgeClamp):
         facets = bd.boundary_edges(basis, s.where)
         sd = np.unique(bd.edge_scalar_dofs(basis, facets))
@@ -204,14 +159,21 @@ def _support_dofs(basis: CellBasis, s) -> np.ndarray:
         p = np.asarray(s.point, dtype=float).reshape(2, 1)
         vertex = int(np.argmin(np.linalg.norm(basis.mesh.p - p, axis=0)))
         sd = basis.nodal_dofs[0, [vertex]]
+    dofs = vector_dofs(sd, s.components, 2, type(s).__name__)
     if sd.size == 0:
         raise InputError(f"support {s.name!r} is invalid: its selection matched no node of the mesh")
-    return (2 * sd[:, None] + np.array(comps)[None, :]).ravel()
+    return dofs
 
 
 def _load_vector(basis: CellBasis, load, thickness: float) -> np.ndarray:
     if isinstance(load, BearingLoad):
         return bd.bearing_load(basis, load.center, load.radius, load.force, math.radians(load.direction_deg), thickness)
+    if isinstance(load, HoleTorque):
+        facets = bd.hole_edges(basis, load.center, load.radius)
+        return bd.edge_load(basis, facets, bd.wall_torque(basis, facets, load.center, load.moment, thickness), thickness)
+    if isinstance(load, PatchForce):
+        facets, traction = bd.patch_traction(basis, load.point, load.force, load.radius, thickness)
+        return bd.edge_load(basis, facets, traction, thickness)
     facets = bd.boundary_edges(basis, load.where)
     if facets.size == 0:
         raise InputError(f"{type(load).__name__} is invalid: its `where` matched no boundary edge")
@@ -238,34 +200,13 @@ def solve_plane_stress(
     f = np.zeros(K.shape[0])
     for load in loads:
         f += _load_vector(basis, load, thickness)
-    fixed, rows, labels = [], [], []
+    labelled = []
     for s in supports:
         if isinstance(s, PinnedHole):
             direction = None if s.reaction_direction_deg is None else math.radians(s.reaction_direction_deg)
-            C = bd.pin_constraint_rows(basis, s.center, s.radius, direction)
-            rows.append(C)
-            labels.append((s.name, C))
+            labelled.append((s.name, bd.pin_constraint_rows(basis, s.center, s.radius, direction)))
         else:
-            d = _support_dofs(basis, s)
-            fixed.append(d)
-            labels.append((s.name, d))
-    import scipy.sparse as sp
-
-    C = sp.vstack(rows).tocsr() if rows else None
-    fixed_dofs = np.concatenate(fixed) if fixed else np.zeros(0, dtype=np.int64)
-    u, info = solve_constrained(K, f, fixed_dofs, constraints=C, solver=solver, dof_coordinates=basis.doflocs)
-    residual = K @ u - f  # support reaction forces (N) at constrained dofs
-    reactions: dict[str, tuple[float, float]] = {}
-    for name, sel in labels:
-        if isinstance(sel, np.ndarray):
-            r = np.zeros(2 * basis.N)
-            r[sel] = residual[sel]
-        else:  # pin: the reaction is carried by the wall dofs of the constraint
-            mask = np.zeros(2 * basis.N, dtype=bool)
-            mask[sel.indices] = True
-            r = np.where(mask, residual, 0.0)
-        rx, ry = r[0::2].sum(), r[1::2].sum()
-        old = reactions.get(name, (0.0, 0.0))
-        reactions[name] = (old[0] + float(rx), old[1] + float(ry))
-    info["n_dofs"] = int(K.shape[0])
-    return PlaneStressResult(basis, material, float(thickness), u, reactions, info)
+            labelled.append((s.name, _support_dofs(basis, s)))
+    u, reactions, info = solve_supported(basis, K, f, labelled, solver)
+    return PlaneStressResult(basis=basis, material=material, u=u, reactions=reactions, solver_info=info,
+                             thickness=float(thickness))

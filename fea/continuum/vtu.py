@@ -7,23 +7,19 @@ from pathlib import Path
 
 import numpy as np
 
-from .materials import von_mises_3d
-
 
 def vtu_bytes(result) -> bytes:
     """The continuum result's mesh with displacement and von Mises (at vertices), as VTU (meshio)."""
     import meshio
 
     mesh = result.mesh
-    vertex_dofs = result.basis.nodal_dofs[0]
+    vm = result.von_mises_nodal()[result.basis.nodal_dofs[0]]
     if mesh.dim() == 2:
         points = np.column_stack([mesh.p.T, np.zeros(mesh.p.shape[1])])
         disp = np.column_stack([result.displacement, np.zeros(mesh.p.shape[1])])
-        vm = result.von_mises_nodal()[vertex_dofs]
         cells = [("triangle", mesh.t.T.astype(np.int64))]
     else:
         points, disp = mesh.p.T, result.displacement
-        vm = von_mises_3d(result.nodal_stress())[vertex_dofs]
         cells = [("tetra", mesh.t.T.astype(np.int64))]
     out = meshio.Mesh(points, cells, point_data={"displacement": disp, "von_mises": vm})
     with tempfile.TemporaryDirectory() as tmp:  # meshio writes to a named file only

@@ -16,9 +16,9 @@ are thinner in reality: their stresses in this model scale by width / local thic
 hole Kt (a ratio of two stresses of the same model) does not depend on the thickness.
 
 Loads: pins and holes take a cosine ``BearingLoad``; the MCP clamp moment at A (the frame clamps A)
-enters as a uniform tangential shear on the A hole wall, scaled so its moment is exact on the
-meshed chords; the fingertip load at K is a uniform traction on the pad within ``TIP_PATCH`` mm of
-K. Supports: a ``PinnedHole`` at the part's proximal pin plus one ``PointSupport`` (y) at the back
+enters as a ``HoleTorque``, a uniform tangential shear on the A hole wall, scaled so its moment is
+exact on the meshed chords; the fingertip load at K is a ``PatchForce`` on the pad within
+``TIP_PATCH`` mm of K (resultant exact, no moment about K). Supports: a ``PinnedHole`` at the part's proximal pin plus one ``PointSupport`` (y) at the back
 of the boss; the loads balance, so both reactions come out at round-off level (reported).
 """
 
@@ -35,8 +35,9 @@ from linkfinger.cad import solids, solids_sections
 from linkfinger.fea.continuum import (
     BearingLoad,
     Circle,
-    EdgeTraction,
+    HoleTorque,
     IsotropicMaterial,
+    PatchForce,
     PinnedHole,
     PointSupport,
     Refinement,
@@ -114,77 +115,7 @@ def mesh_part(geometry: PlaneGeometry, h: float) -> MeshTri:
                         refinements=refinements)
 
 
-def _chords_on_circle(mesh: MeshTri, center, radius):
-    facets = mesh.boundary_facets()
-    nodes = mesh.facets[:, facets]
-    c = np.asarray(center, dtype=float).reshape(2, 1)
-    d = np.linalg.norm(mesh.p[:, nodes.ravel()] - c, axis=0).reshape(nodes.shape)
-    on = np.all(np.abs(d - radius) <= 1e-4 * radius + 1e-9, axis=0)
-    return mesh.p[:, nodes[0, on]], mesh.p[:, nodes[1, on]]
-
-
-def wall_torque_traction(mesh: MeshTri, center, radius: float, moment: float, thickness: float):
-    """Tangential traction (callable) on the hole wall whose moment on the meshed chords is exactly M."""
-    a, b = _chords_on_circle(mesh, center, radius)
-    s, w = np.polynomial.legendre.leggauss(8)
-    s, w = 0.5 * (s + 1.0), 0.5 * w
-    x = a[:, :, None] + (b - a)[:, :, None] * s  # (2, n, q)
-    c = np.asarray(center, dtype=float).reshape(2, 1, 1)
-    lever = np.linalg.norm(x - c, axis=0)  # |x - c| x e_theta = |x - c|
-    length = np.linalg.norm(b - a, axis=0)
-    unit_moment = float(np.einsum("nq,q,n->", lever, w, length)) * thickness  # moment of tau = 1 MPa
-    tau = moment / unit_moment
-    cx, cy = center
-
-    def traction(xy):
-        dx, dy = xy[0] - cx, xy[1] - cy
-        r = np.hypot(dx, dy)
-        return tau * np.array([-dy / r, dx / r])
-
-    return traction
-
-
-def near_circle(center, radius: float):
-    """Selects the hole's wall edges by their midpoints, which sit up to the chord sag inside r."""
-    cx, cy = center
-    return lambda x: np.abs(np.hypot(x[0] - cx, x[1] - cy) - radius) < 0.05 * radius
-
-
-def patch_traction(mesh: MeshTri, point, force, patch: float, thickness: float):
-    """(where, traction) putting `force` on the boundary edges within `patch` mm of `point`.
-
-    The density is linear in the lever arm about the point, w = a + b m(x) with m = (x - point) x
-    force direction, chosen so that the resultant is the force and its moment about the point is
-    zero on the meshed edges: the patch of a curved, unsymmetrically meshed pad then carries the
-    frame's point load exactly, with no spurious moment for the supports to take.
-    """
-    px, py = point
-    fvec = np.asarray(force, dtype=float)
-    unit = fvec / np.linalg.norm(fvec)
-    where = lambda x: np.hypot(x[0] - px, x[1] - py) <= patch  # noqa: E731
-    facets = mesh.boundary_facets()
-    mid = mesh.p[:, mesh.facets[:, facets]].mean(axis=1)
-    chosen = facets[where(mid)]
-    if chosen.size == 0:
-        raise ValueError(f"tip patch at {tuple(point)} radius={patch} mm is invalid: no boundary edge lies within it")
-    a, b = mesh.p[:, mesh.facets[0, chosen]], mesh.p[:, mesh.facets[1, chosen]]
-    s, w = np.polynomial.legendre.leggauss(8)
-    s, w = 0.5 * (s + 1.0), 0.5 * w
-    x = a[:, :, None] + (b - a)[:, :, None] * s
-    lever = (x[0] - px) * unit[1] - (x[1] - py) * unit[0]
-    ds = np.linalg.norm(b - a, axis=0)[:, None] * w[None, :]
-    i0, i1, i2 = ds.sum(), (lever * ds).sum(), (lever * lever * ds).sum()
-    alpha, beta = np.linalg.solve([[i0, i1], [i1, i2]], [1.0, 0.0])
-
-    def traction(xy):
-        m = (xy[0] - px) * unit[1] - (xy[1] - py) * unit[0]
-        density = (alpha + beta * m) / thickness
-        return np.array([fvec[0] * density, fvec[1] * density])
-
-    return where, traction
-
-
-def part_model_loads(geometry: PlaneGeometry, loads, mesh: MeshTri, thickness: float):
+def part_model_loads(geometry: PlaneGeometry, loads):
     """fea.continuum load objects for one part's PartLoads."""
     largest = max(p.magnitude for p in loads.loads)
     names = {h.name: h for h in geometry.holes}
@@ -195,14 +126,12 @@ def part_model_loads(geometry: PlaneGeometry, loads, mesh: MeshTri, thickness: f
                 g = names[p.name]
                 out.append(BearingLoad(g.center, g.radius, p.magnitude, p.direction_deg))
             else:
-                where, traction = patch_traction(mesh, p.point, p.force, TIP_PATCH, thickness)
-                out.append(EdgeTraction(where, traction))
+                out.append(PatchForce(p.point, p.force, TIP_PATCH))
         if abs(p.moment) > MIN_LOAD_FRACTION * largest * geometry.holes[0].radius:
             if p.name not in names:
                 raise ValueError(f"moment at {p.name!r} is invalid for the plane model: it has no hole to carry it")
             g = names[p.name]
-            out.append(EdgeTraction(near_circle(g.center, g.radius),
-                                    wall_torque_traction(mesh, g.center, g.radius, p.moment, thickness)))
+            out.append(HoleTorque(g.center, g.radius, p.moment))
     return out
 
 
@@ -215,8 +144,8 @@ def part_supports(geometry: PlaneGeometry, design):
 def solve_part(design, geometry: PlaneGeometry, loads, material: IsotropicMaterial, h: float):
     """Mesh at size h and solve; returns the PlaneStressResult."""
     mesh = mesh_part(geometry, h)
-    model_loads = part_model_loads(geometry, loads, mesh, geometry.thickness)
-    return solve_plane_stress(mesh, material, geometry.thickness, part_supports(geometry, design), model_loads)
+    return solve_plane_stress(mesh, material, geometry.thickness, part_supports(geometry, design),
+                              part_model_loads(geometry, loads))
 
 
 def nominal_stress(hole: HoleGeometry, force: float, thickness: float) -> float:

@@ -8,7 +8,7 @@ tetrahedralised by TetGen. Loads, in the part frame (z = 0 is the mid-plane):
   on the channel wall; the component along it (the string pulling along its channel, held by
   its knot or turn) as a uniform ``FaceForce`` on the lug face the knot bears on, an annulus of
   ``KNOT_RADII`` channel radii around the exit;
-- the MCP clamp moment at A as a uniform tangential ``FaceTraction`` on the A hole wall;
+- the MCP clamp moment at A as a ``CylinderTorque``, a uniform tangential shear on the A hole wall;
 - the fingertip load at K as a uniform ``FaceForce`` on the pad faces within ``TIP_PATCH`` mm.
 
 The faceted walls carry the analytic tractions to O(h^2), so the loads balance to ~1e-3 rather
@@ -25,14 +25,13 @@ import numpy as np
 from linkfinger.cad.export import part_mesh
 from linkfinger.fea.continuum import (
     CylinderBearingLoad,
+    CylinderTorque,
     FaceClamp,
     FaceForce,
-    FaceTraction,
     IsotropicMaterial,
     solve_solid,
     tetrahedralize_surface,
 )
-from linkfinger.fea.continuum.solid3d import cylinder_faces
 
 TIP_PATCH = 2.0
 KNOT_RADII = (1.0, 2.5)
@@ -59,33 +58,7 @@ def mesh_solid(design, part: str, h: float, segments: int = SURFACE_SEGMENTS):
     return tetrahedralize_surface(surface.vertices, surface.faces, h, RADIUS_EDGE_RATIO, MIN_DIHEDRAL_DEG)
 
 
-def _torque_traction(mesh, faces, center, moment):
-    """Uniform tangential shear on the wall faces whose moment about the axis is exactly M
-    (evaluated with the quadrature the load assembly uses, so faceting does not spoil it)."""
-    from skfem import ElementTetP2, FacetBasis
-
-    cx, cy = center
-    fb = FacetBasis(mesh, ElementTetP2(), facets=faces, intorder=4)
-    xq = np.asarray(fb.global_coordinates())
-    tau = moment / float((np.hypot(xq[0] - cx, xq[1] - cy) * fb.dx).sum())
-
-    def traction(x):
-        dx, dy = x[0] - cx, x[1] - cy
-        r = np.hypot(dx, dy)
-        return np.stack([-tau * dy / r, tau * dx / r, np.zeros_like(dx)])
-
-    return traction
-
-
-def _on_cylinder(mesh, axis_point, axis, radius, rel_tol):
-    """(faces, predicate on face centroids selecting exactly those faces)."""
-    faces = cylinder_faces(mesh, axis_point, axis, radius, rel_tol)
-    centroids = mesh.p[:, mesh.facets[:, faces]].mean(axis=1)
-    keys = {tuple(np.round(c, 9)) for c in centroids.T}
-    return faces, lambda x: np.array([tuple(np.round(c, 9)) in keys for c in np.asarray(x).T], dtype=bool)
-
-
-def solid_loads(design, geometry, loads, mesh, segments: int = SURFACE_SEGMENTS):
+def solid_loads(design, geometry, loads, segments: int = SURFACE_SEGMENTS):
     """fea.continuum 3D load objects for one part's PartLoads (geometry: a PlaneGeometry)."""
     P = design.parts
     tol = wall_tolerance(segments)
@@ -120,8 +93,7 @@ def solid_loads(design, geometry, loads, mesh, segments: int = SURFACE_SEGMENTS)
             out.append(CylinderBearingLoad((cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, p.magnitude,
                                            (fx / p.magnitude, fy / p.magnitude, 0.0), rel_tol=tol))
         if abs(p.moment) > MIN_LOAD_FRACTION * largest * g.radius:
-            faces, where = _on_cylinder(mesh, (cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, tol)
-            out.append(FaceTraction(where, _torque_traction(mesh, faces, g.center, p.moment)))
+            out.append(CylinderTorque((cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, p.moment, rel_tol=tol))
     return out
 
 
@@ -136,4 +108,4 @@ def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float
                   segments: int = SURFACE_SEGMENTS):
     mesh = mesh if mesh is not None else mesh_solid(design, geometry.part, h, segments)
     return solve_solid(mesh, material, solid_support(design, geometry),
-                       solid_loads(design, geometry, loads, mesh, segments))
+                       solid_loads(design, geometry, loads, segments))

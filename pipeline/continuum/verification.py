@@ -95,15 +95,9 @@ def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[
     values = {f"{s.part} {s.label} {s.fibre}": _width_averaged_von_mises(result, s, parts) for s in stations}
     if bone is not None:
         values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
-    # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a sphere
-    # would miss a fork's cheeks, which lie off the mid-plane)
-    from linkfinger.fea.continuum import von_mises_3d
-    from linkfinger.fea.continuum.recovery import element_dof_coordinates
-    from linkfinger.fea.continuum.results import peak_in_disc
-
-    vm = von_mises_3d(result.element_stress()).ravel()
-    xy = element_dof_coordinates(result.basis).reshape(3, -1)[:2]
-    peaks = {h_.name: peak_in_disc(vm, xy, h_.center, h_.radius + plane.PEAK_RING).value
+    # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a 2D centre:
+    # a sphere would miss a fork's cheeks, which lie off the mid-plane)
+    peaks = {h_.name: result.peak_von_mises(h_.center, h_.radius + plane.PEAK_RING).value
              for h_, _ in plane.loaded_holes(geometry, loads)}
     return values, peaks
 
@@ -139,9 +133,7 @@ def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> floa
     probe = _probe(station, 3)
     z = np.linspace(-half, half, samples)
     points = np.vstack([np.full(samples, probe[0, 0]), np.full(samples, probe[1, 0]), z])
-    from linkfinger.fea.continuum import von_mises_3d
-
-    return float(von_mises_3d(result.stress_at(points).mean(axis=1)[:, None])[0])
+    return float(result.von_mises(result.stress_at(points).mean(axis=1)[:, None])[0])
 
 
 def frame_station_stresses(design, model, frame_result, stations) -> dict:
