@@ -301,3 +301,122 @@ def test_bearing_load_on_3d_cylindrical_hole():
     peak = r.peak_von_mises((20, 0, 2.5), 6.0)
     dx, dy = peak.location[0] - 20, peak.location[1]
     assert math.hypot(dx, dy) == pytest.approx(4.0, rel=0.02) and dx > 0
+
+
+# --- loads and supports built from the mesh (moved here from the finger pipeline) --------
+
+
+def _moment_and_resultant_2d(basis, f, center):
+    """(sum fx, sum fy, moment about center) of an interleaved 2D nodal force vector."""
+    fx, fy = f[0::2], f[1::2]
+    x, y = basis.doflocs[0] - center[0], basis.doflocs[1] - center[1]
+    return fx.sum(), fy.sum(), float((x * fy - y * fx).sum())
+
+
+def test_hole_torque_carries_its_moment_and_gives_the_annulus_shear():
+    """Uniform shear on the inner wall of an annulus held at its outer edge: the nodal forces carry
+    the moment exactly (P2 reproduces x, y on straight edges), and the stress is the closed-form
+    pure shear tau_r_theta = M / (2 pi t r^2) everywhere (sigma_r = sigma_theta = 0)."""
+    from linkfinger.fea.continuum import HoleTorque
+    from linkfinger.fea.continuum.plane_stress import _load_vector
+
+    ri, ro, t, M = 2.0, 8.0, 3.0, 150.0
+    m = mesh_polygon(Circle((0.0, 0.0), ro), [Circle((0.0, 0.0), ri)], h=0.5)
+    f = _load_vector(p2_basis(m), HoleTorque((0.0, 0.0), ri, M), t)
+    fx, fy, mz = _moment_and_resultant_2d(p2_basis(m), f, (0.0, 0.0))
+    assert abs(fx) < 1e-12 * M and abs(fy) < 1e-12 * M
+    assert mz == pytest.approx(M, rel=1e-12)
+    r = solve_plane_stress(m, PLA, t, [EdgeClamp(lambda x: np.hypot(x[0], x[1]) > ro - 0.1)],
+                           [HoleTorque((0.0, 0.0), ri, M)])
+    for radius in (3.5, 5.0):
+        phi = np.linspace(0, 2 * np.pi, 7)[:-1]
+        pts = np.vstack([radius * np.cos(phi), radius * np.sin(phi)])
+        tau = M / (2 * np.pi * t * radius**2)
+        np.testing.assert_allclose(r.von_mises_at(pts), math.sqrt(3.0) * tau, rtol=0.01)
+
+
+def test_patch_force_has_the_force_and_no_moment_about_its_point():
+    """On a curved, unevenly meshed edge the patch density w = a + b m makes the resultant the
+    force and its moment about the point zero, to round-off; the clamp then reacts -F."""
+    from linkfinger.fea.continuum import PatchForce
+    from linkfinger.fea.continuum.plane_stress import _load_vector
+
+    outline = _lug_outline(R=5.0, x_hole=10.0)
+    m = mesh_polygon(outline, h=0.7, refinements=[Refinement((14.0, 3.0), 0.5, 0.15)])
+    point, force = (10.0 + 5.0 * math.cos(0.6), 5.0 * math.sin(0.6)), (-30.0, -12.0)
+    f = _load_vector(p2_basis(m), PatchForce(point, force, 2.0), 2.0)
+    fx, fy, mz = _moment_and_resultant_2d(p2_basis(m), f, point)
+    assert fx == pytest.approx(force[0], rel=1e-12) and fy == pytest.approx(force[1], rel=1e-12)
+    assert abs(mz) < 1e-12 * math.hypot(*force) * 5.0
+    r = solve_plane_stress(m, PLA, 2.0, [EdgeClamp(lambda x: x[0] < 1e-9)], [PatchForce(point, force, 2.0)])
+    np.testing.assert_allclose(r.reactions["clamp"], [-force[0], -force[1]], rtol=1e-9)
+    with pytest.raises(ValueError, match="no boundary edge lies within it"):
+        _load_vector(p2_basis(m), PatchForce((5.0, 0.0), force, 1.0), 2.0)
+
+
+def test_cylinder_torque_carries_its_moment_and_gives_the_ring_shear():
+    """3D: the same annulus (48-gon walls, 3 mm thick) with the torque on its inner wall and the
+    outer wall clamped; tau_r_theta = M / (2 pi L r^2) at mid-radius within the faceting error."""
+    from linkfinger.fea.continuum import CylinderTorque
+    from linkfinger.fea.continuum.solid3d import _load_vector
+
+    ri, ro, L, M = 2.0, 6.0, 3.0, 120.0
+    ring = trimesh.creation.annulus(r_min=ri, r_max=ro, height=L, sections=48)
+    m = tetrahedralize_surface(ring.vertices, ring.faces, 1.0)
+    torque = CylinderTorque((0.0, 0.0, 0.0), (0.0, 0.0, 1.0), ri, M)
+    f = _load_vector(m, torque, {}).reshape(-1, 3)
+    xyz = p2_basis(m).doflocs
+    assert np.abs(f.sum(axis=0)).max() < 1e-12 * M
+    assert float((xyz[0] * f[:, 1] - xyz[1] * f[:, 0]).sum()) == pytest.approx(M, rel=1e-12)
+    r = solve_solid(m, PLA, [FaceClamp(lambda x: np.hypot(x[0], x[1]) > ro - 0.2)], [torque])
+    radius = 4.0
+    phi = np.linspace(0, 2 * np.pi, 9)[:-1]
+    pts = np.vstack([radius * np.cos(phi), radius * np.sin(phi), np.zeros_like(phi)])
+    tau = M / (2 * np.pi * L * radius**2)
+    np.testing.assert_allclose(r.von_mises_at(pts), math.sqrt(3.0) * tau, rtol=0.03)
+
+
+def test_patch_clamp_holds_a_coarse_mesh_with_no_centroid_in_its_radius():
+    """A bar pulled by equal and opposite end forces, held only by a PatchClamp of radius 0 on its
+    side (the faces round the nearest surface vertex): the support carries nothing and, away from
+    the patch (which does not stretch), the bar has sigma_xx = F / A and strain F / (E A)."""
+    from linkfinger.fea.continuum import PatchClamp
+    from linkfinger.fea.continuum.boundary3d import patch_faces
+
+    L, B, H, F = 60.0, 6.0, 4.0, 48.0
+    box = trimesh.creation.box(extents=(L, B, H))
+    box.apply_translation((L / 2, 0.0, 0.0))
+    m = tetrahedralize_surface(box.vertices, box.faces, 4.0)
+    point = (L / 2, B / 2, 0.0)
+    faces = patch_faces(m, point, 0.0)
+    assert faces.size >= 1
+    centroids = m.p[:, m.facets[:, m.boundary_facets()]].mean(axis=1)
+    assert np.linalg.norm(centroids - np.reshape(point, (3, 1)), axis=0).min() > 0.0  # none at the point
+    r = solve_solid(m, PLA, [PatchClamp(point, 0.0)],
+                    [FaceForce(lambda x: x[0] > L - 1e-6, (F, 0, 0)), FaceForce(lambda x: x[0] < 1e-6, (-F, 0, 0))])
+    assert np.linalg.norm(r.reactions["patch"]) < 1e-9 * F
+    sigma = r.stress_at(np.array([[L / 6, 5 * L / 6], [0.0, 1.0], [0.0, -1.0]]))
+    np.testing.assert_allclose(sigma[0], F / (B * H), rtol=1e-3)
+    u = r.displacement_at(np.array([[0.7 * L, 0.9 * L], [0.0, 0.0], [0.0, 0.0]]))[0]
+    assert u[1] - u[0] == pytest.approx(F * 0.2 * L / (PLA.E * B * H), rel=1e-3)
+
+
+def test_hole_far_below_the_mesh_size_keeps_a_valid_mesh():
+    """A 0.1 mm hole in a plate meshed at 0.5 mm near it: only the hole's boundary vertices are
+    snapped onto its arc (a tolerance from the mesh size grew past the hole and folded interior
+    triangles onto it: a singular model). The plate in tension then shows the Kirsch Kt = 3."""
+    W, r, s0 = 20.0, 0.05, 4.0
+    m = mesh_polygon([(0, 0), (W, 0), (W, W), (0, W)], [Circle((W / 2, W / 2), r)], h=2.0,
+                     refinements=[Refinement((W / 2, W / 2), r + 1.0, 0.5)])
+    e1, e2 = m.p[:, m.t[1]] - m.p[:, m.t[0]], m.p[:, m.t[2]] - m.p[:, m.t[0]]
+    area = 0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0])
+    d = np.hypot(m.p[0] - W / 2, m.p[1] - W / 2)
+    n_wall = int(np.sum(np.abs(d - r) < 1e-12))
+    assert n_wall >= 12 and d.min() == pytest.approx(r, rel=1e-12)
+    # folded triangles would overlap: their areas would add up to more than the plate's
+    assert area.min() > 0 and area.sum() == pytest.approx(W * W - 0.5 * n_wall * r * r * math.sin(2 * math.pi / n_wall),
+                                                          rel=1e-12)
+    res = solve_plane_stress(m, PLA, 1.0, [EdgeClamp(lambda x: x[0] < 1e-9, (0,)), PointSupport((0, 0), (1,))],
+                             [EdgeTraction(lambda x: x[0] > W - 1e-9, (s0, 0))])
+    kt = res.stress_at(np.array([[W / 2], [W / 2 + r]]), recovery="element")[0, 0] / s0
+    assert kt == pytest.approx(3.0, rel=0.05)

@@ -60,6 +60,56 @@ def test_sag_ignores_rigid_body_motion_and_sees_bending():
     assert sag._chord_sag((0.0, 20.0, 40.0), [c * xi * (L - xi) for xi in (0.0, 20.0, 40.0)]) == pytest.approx(c * 400)
 
 
+@pytest.mark.parametrize("theory", ["euler", "timoshenko"])
+def test_frame_deflection_between_nodes_is_the_beam_solution(theory):
+    """A one-element cantilever (the bone of a frame with fea.elements_per_bone = 1) with a tip
+    load: the deflection inside the element is the closed form v = -P x^2 (3L - x) / (6 EI)
+    - P x / (kappa G A) (no shear term for Euler-Bernoulli)."""
+    from types import SimpleNamespace
+
+    from frame_stand_ins import Material, Section
+
+    from linkfinger.fea import Frame
+    from linkfinger.fea.solver import solve
+
+    sec, mat, P, L = Section(A=80.0, I=640.0), Material(E=3500.0), 25.0, 40.0
+    frame = Frame(theory=theory)
+    frame.add_node("A", 0.0, 0.0, fix=("x", "y", "rz"))
+    frame.add_node("B", L, 0.0)
+    frame.add_beam("AB", "A", "B", sec, mat)
+    frame.add_nodal_load("B", fy=-P)
+    model = SimpleNamespace(frame=frame, bone_elements={"proximal": ["AB"]})
+    x = np.array([5.0, 13.0, 20.0, 31.0])
+    kga = sec.kappa * mat.G * sec.A if theory == "timoshenko" else math.inf
+    exact = -P * x**2 * (3 * L - x) / (6 * mat.E * sec.I) - P * x / kga
+    np.testing.assert_allclose(sag.frame_deflection(model, solve(frame), "proximal", x), exact, rtol=1e-10)
+
+
+def test_frame_deflection_slope_meets_the_next_node_and_sag_needs_no_inner_node():
+    """On the finger with 3 elements a bone, the field's rotation theta1 + int M / EI at the end of
+    every element equals the frame's rotation of its end node (the sign of M and EI checked against
+    the solver); with 1 element a bone the sag still comes out, at the same points."""
+    config = load_config(overrides=["fea.elements_per_bone=3"])
+    result, frame_result, _ = continuum_loads.frame_state(config, POSE)
+    model = result.model
+    compiled = model.frame.compile()
+    EI = dict(zip(compiled.beam_names, compiled.beam_EI))
+    checked = 0
+    for part, names in model.bone_elements.items():
+        for name in names[:-1]:  # the last element of a bone ends at a pin (a moment release)
+            member, L = model.frame.members[name], model.frame.length(name)
+            M0, ML = frame_result.member_forces(name, [0.0, L]).M
+            end = frame_result.displacement(member.start).rz + 0.5 * (M0 + ML) * L / EI[name]
+            assert end == pytest.approx(frame_result.displacement(member.end).rz, rel=1e-8, abs=1e-12), name
+            checked += 1
+    assert checked == 6
+    one = load_config(overrides=["fea.elements_per_bone=1"])
+    r1, f1, _ = continuum_loads.frame_state(one, POSE)
+    for part in ("proximal", "intermediate", "distal"):
+        s1, s3 = (sag.frame_sag(c.design, r.model, f, part) for c, r, f in ((one, r1, f1), (config, result, frame_result)))
+        assert s1["x_mm"] == s3["x_mm"] and math.isfinite(s1["sag_mm"]) and s1["sag_mm"] != 0.0
+
+
 def test_stations_keep_clear_of_loads_and_of_forks():
     design = load_config().design
     from linkfinger.cad import solids, solids_sections
@@ -101,7 +151,7 @@ def test_plane_model_matches_beam_theory_at_every_station(state):
             if s.slope == 0.0 and part != "distal":
                 assert frame[(s.x, s.fibre)]["von_mises_tapered"] == frame[(s.x, s.fibre)]["von_mises"]
     # deflection: the distal (full width but for its short tongue) sags in 2D as in the frame
-    frame_sag = sag.frame_sag(result.model, frame_result, "distal")
+    frame_sag = sag.frame_sag(config.design, result.model, frame_result, "distal")
     geometry = plane.plane_geometry(config.design, "distal")
     res = plane.solve_part(config.design, geometry, loads["distal"], material, hole_kt.H_GATE)
     assert sag.continuum_sag(res, frame_sag["x_mm"], config.design.parts.width) == pytest.approx(
@@ -128,7 +178,7 @@ def test_solid_model_of_proximal_agrees_converges_and_writes_vtu(state, tmp_path
     within 10 % of the frame's, from a three-level TetGen study with GCI < 1 %."""
     config, result, frame_result, loads = state
     stations = st.stations(config.design, "proximal")
-    frame_sag = sag.frame_sag(result.model, frame_result, "proximal")
+    frame_sag = sag.frame_sag(config.design, result.model, frame_result, "proximal")
     study, res = cv.solid_study(config, "proximal", loads["proximal"], stations,
                                 bone=(frame_sag["x_mm"], config.design.parts.width))
     # deflection: the bone's sag (free of rigid-body motion) in 3D against the frame's

@@ -93,12 +93,18 @@ def _discretise_circle(c: Circle, size) -> np.ndarray:
     return np.column_stack([cx + c.radius * np.cos(th), cy + c.radius * np.sin(th)])
 
 
-def _snap_to_circles(p: np.ndarray, circles: Sequence[Circle], h_min: float) -> None:
-    """Move boundary points that Triangle inserted on circle chords back onto the arc."""
-    for c in circles:
-        d = np.hypot(p[:, 0] - c.center[0], p[:, 1] - c.center[1])
-        near = np.abs(d - c.radius) < 0.25 * h_min * h_min / c.radius + 1e-9 * c.radius
-        p[near] = np.asarray(c.center) + (p[near] - np.asarray(c.center)) * (c.radius / d[near])[:, None]
+def _snap_to_circles(p: np.ndarray, boundary: np.ndarray, circles: Sequence[tuple[Circle, int]]) -> None:
+    """Move the boundary vertices that Triangle inserted on a circle's chords back onto the arc.
+
+    A chord of a circle discretised with n segments lies at most its sag r (1 - cos(pi / n)) inside
+    the arc, so boundary vertices within twice that of the arc are on its chords. Only boundary
+    vertices move: an interior vertex is never that close to a quality mesh's wall (a sag-based
+    tolerance from the mesh size instead grows past the hole itself for a radius below the size)."""
+    for c, n in circles:
+        d = np.hypot(p[boundary, 0] - c.center[0], p[boundary, 1] - c.center[1])
+        tol = 2.0 * c.radius * (1.0 - math.cos(math.pi / n)) + 1e-9 * c.radius
+        on = boundary[np.abs(d - c.radius) < tol]
+        p[on] = np.asarray(c.center) + (p[on] - np.asarray(c.center)) * (c.radius / np.hypot(*(p[on] - c.center).T))[:, None]
 
 
 def mesh_polygon(
@@ -124,8 +130,8 @@ def mesh_polygon(
     for k, ring in enumerate([outer, *holes]):
         name = "outer" if k == 0 else f"holes[{k - 1}]"
         if isinstance(ring, Circle):
-            circles.append(ring)
             rings.append(_discretise_circle(ring, size))
+            circles.append((ring, len(rings[-1])))
         else:
             rings.append(_discretise_ring(_as_ring(ring, name), size))
     poly = sg.Polygon(rings[0], [r for r in rings[1:]])
@@ -160,8 +166,7 @@ def mesh_polygon(
             f"rpq{MIN_ANGLE_DEG}a",
         )
     p = np.array(out["vertices"], dtype=float)
-    h_min = min([h] + [r.h for r in refinements])
-    _snap_to_circles(p, circles, h_min)
+    _snap_to_circles(p, np.unique(np.asarray(out["segments"], dtype=np.int64)), circles)
     return MeshTri(np.ascontiguousarray(p.T), np.ascontiguousarray(np.asarray(out["triangles"], dtype=np.int64).T))
 
 

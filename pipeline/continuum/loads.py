@@ -23,6 +23,14 @@ from linkfinger.fea.solver import solve
 from linkfinger.pipeline.finger.load_case import analyse_pose, materials
 from linkfinger.pipeline.finger.sections import finger_sections, part_points
 
+# The part loads balance to ~1e-12 of the largest, but a point inside a part (J, where the distal
+# bone meets the tip member) collects the frame solve's round-off, which grows with the link
+# lengths' spread: linkage.BH = 1000 mm leaves 1.2e-7 N at J, 2e-9 of the distal's largest load.
+# And a load case that leaves the finger unloaded at a pose (no tip load, no rubber loops: the
+# strings go slack) leaves nothing but round-off (~1e-11 N) on every part. So a force counts as
+# round-off below ROUND_OFF of the finger's force scale (PartLoads.reference).
+ROUND_OFF = 1e-6
+
 
 @dataclass(frozen=True)
 class PointLoad:
@@ -46,6 +54,7 @@ class PointLoad:
 class PartLoads:
     part: str
     loads: tuple[PointLoad, ...]
+    reference: float | None = None  # N: the finger's force scale (None: this part's largest force)
 
     def __getitem__(self, name: str) -> PointLoad:
         for load in self.loads:
@@ -67,6 +76,22 @@ class PartLoads:
         f = max((p.magnitude for p in self.loads), default=0.0)
         m = max((abs(p.moment) + math.hypot(*p.point) * p.magnitude for p in self.loads), default=0.0)
         return f, m
+
+    @property
+    def reference_force(self) -> float:
+        """N: what "small" is measured against (the finger's force scale, else this part's largest)."""
+        return self.scale[0] if self.reference is None else self.reference
+
+    def negligible(self, value: float, length: float = 1.0) -> bool:
+        """Whether a force (N), or a moment (N mm) over ``length`` (mm), is frame round-off: at most
+        ROUND_OFF of the reference force (times length). The models leave such loads out."""
+        return abs(value) <= ROUND_OFF * self.reference_force * length
+
+    @property
+    def unloaded(self) -> bool:
+        """Whether every force and moment on the part is round-off (the moment over the part's reach)."""
+        reach = max((math.hypot(*p.point) for p in self.loads), default=0.0) or 1.0
+        return all(self.negligible(p.magnitude) and self.negligible(p.moment, reach) for p in self.loads)
 
     @property
     def imbalance(self) -> float:
@@ -111,10 +136,12 @@ def _global_end_forces(frame, result) -> dict[str, tuple[str, str, np.ndarray]]:
     return out
 
 
-def part_loads(model, linkage, result=None) -> dict[str, PartLoads]:
+def part_loads(model, linkage, result=None, load_case=None) -> dict[str, PartLoads]:
     """Loads on every phalanx of a FingerFrame ``model`` (re-solved if ``result`` is None).
 
-    Points are the part-frame points of ``linkage`` (the frame's pose must be of that linkage).
+    Points are the part-frame points of ``linkage`` (the frame's pose must be of that linkage). Each
+    part's ``reference`` is the finger's force scale: the largest force on any part, or of the
+    ``load_case`` (tip, string and rubber-loop forces) if that is larger.
     """
     result = result if result is not None else solve(model.frame)
     ends = _global_end_forces(model.frame, result)
@@ -136,7 +163,10 @@ def part_loads(model, linkage, result=None) -> dict[str, PartLoads]:
             loads.append(PointLoad(point, (float(local[0]), float(local[1])), (float(force[0]), float(force[1])),
                                    float(total[2])))
         out[part] = PartLoads(part, tuple(loads))
-    return out
+    reference = max(pl.scale[0] for pl in out.values())
+    if load_case is not None:
+        reference = max(reference, load_case.tip_N, load_case.string_N, load_case.rubber_N)
+    return {part: PartLoads(part, pl.loads, reference) for part, pl in out.items()}
 
 
 def part_material(config) -> IsotropicMaterial:
@@ -150,4 +180,4 @@ def frame_state(config, pose):
     sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
     result = analyse_pose(config, sections, *pose)
     frame_result = solve(result.model.frame)
-    return result, frame_result, part_loads(result.model, config.design.linkage, frame_result)
+    return result, frame_result, part_loads(result.model, config.design.linkage, frame_result, config.loads)

@@ -44,12 +44,12 @@ from linkfinger.fea.continuum import (
     mesh_polygon,
     solve_plane_stress,
 )
+from linkfinger.pipeline.errors import AnalysisError
 
 TIP_PATCH = 2.0  # mm: radius of the pad contact patch around K
 HOLE_REFINE_RATIO = 0.25  # mesh size at holes as a fraction of the global size
 HOLE_REFINE_RING = 1.0  # mm of fine mesh around each hole wall
 GRADING = 0.3
-MIN_LOAD_FRACTION = 1e-9  # loads below this fraction of the part's largest are dropped
 PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
 
 
@@ -92,7 +92,7 @@ def true_bearing_thickness(design, part: str, hole) -> float:
 def plane_geometry(design, part: str) -> PlaneGeometry:
     profile = solids_sections.side_profile(design, part)
     if len(profile.regions) != 1:
-        raise ValueError(f"part={part!r} is invalid for a plane model: its silhouette has {len(profile.regions)} pieces")
+        raise AnalysisError(f"the {part} side profile has {len(profile.regions)} pieces: no plane model of it can be built")
     region = profile.regions[0]
     outline = sg.Polygon(region.outer).exterior
     holes = []
@@ -103,7 +103,7 @@ def plane_geometry(design, part: str) -> PlaneGeometry:
     unmatched = [r for r in region.holes
                  if min(math.dist(r.mean(axis=0), h.center) for h in holes) > 0.05]
     if unmatched:
-        raise ValueError(f"the {part} silhouette has {len(unmatched)} hole(s) that match no CAD hole")
+        raise AnalysisError(f"the {part} side profile has {len(unmatched)} hole(s) that match no CAD hole")
     return PlaneGeometry(part, region.outer, tuple(holes), float(profile.thickness), float(region.area))
 
 
@@ -116,22 +116,21 @@ def mesh_part(geometry: PlaneGeometry, h: float) -> MeshTri:
 
 
 def part_model_loads(geometry: PlaneGeometry, loads):
-    """fea.continuum load objects for one part's PartLoads."""
-    largest = max(p.magnitude for p in loads.loads)
+    """fea.continuum load objects for one part's PartLoads (round-off loads left out)."""
     names = {h.name: h for h in geometry.holes}
     out = []
     for p in loads.loads:
-        if p.magnitude > MIN_LOAD_FRACTION * largest:
+        if not loads.negligible(p.magnitude):
             if p.name in names:
                 g = names[p.name]
                 out.append(BearingLoad(g.center, g.radius, p.magnitude, p.direction_deg))
             else:
                 out.append(PatchForce(p.point, p.force, TIP_PATCH))
-        if abs(p.moment) > MIN_LOAD_FRACTION * largest * geometry.holes[0].radius:
-            if p.name not in names:
-                raise ValueError(f"moment at {p.name!r} is invalid for the plane model: it has no hole to carry it")
+        if p.name in names and not loads.negligible(p.moment, names[p.name].radius):
             g = names[p.name]
             out.append(HoleTorque(g.center, g.radius, p.moment))
+        elif p.name not in names and not loads.negligible(p.moment, geometry.holes[0].radius):
+            raise AnalysisError(f"moment at {p.name!r} is invalid for the plane model: it has no hole to carry it")
     return out
 
 
@@ -154,7 +153,6 @@ def nominal_stress(hole: HoleGeometry, force: float, thickness: float) -> float:
 
 
 def loaded_holes(geometry, loads):
-    """(HoleGeometry, PointLoad) of every hole carrying more than 1e-6 of the part's largest load."""
-    largest = max(p.magnitude for p in loads.loads)
-    names = {p.name: p for p in loads.loads if p.magnitude > 1e-6 * largest}
+    """(HoleGeometry, PointLoad) of every hole whose force is not round-off (``PartLoads.negligible``)."""
+    names = {p.name: p for p in loads.loads if not loads.negligible(p.magnitude)}
     return [(h, names[h.name]) for h in geometry.holes if h.name in names]

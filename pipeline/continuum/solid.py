@@ -13,7 +13,8 @@ tetrahedralised by TetGen. Loads, in the part frame (z = 0 is the mid-plane):
 
 The faceted walls carry the analytic tractions to O(h^2), so the loads balance to ~1e-3 rather
 than round-off; the part is held by one small clamped patch at the back of its proximal boss
-(``SUPPORT_RADIUS``), whose reaction is that small imbalance (reported).
+(``SUPPORT_RADIUS``, at least the faces round the surface vertex there), whose reaction is that
+small imbalance (reported).
 """
 
 from __future__ import annotations
@@ -26,9 +27,9 @@ from linkfinger.cad.export import part_mesh
 from linkfinger.fea.continuum import (
     CylinderBearingLoad,
     CylinderTorque,
-    FaceClamp,
     FaceForce,
     IsotropicMaterial,
+    PatchClamp,
     solve_solid,
     tetrahedralize_surface,
 )
@@ -36,7 +37,6 @@ from linkfinger.fea.continuum import (
 TIP_PATCH = 2.0
 KNOT_RADII = (1.0, 2.5)
 SUPPORT_RADIUS = 1.5
-MIN_LOAD_FRACTION = 1e-9
 
 
 # circle segments of the meshed surface: the stations' sections do not depend on it (fillets have
@@ -62,11 +62,10 @@ def solid_loads(design, geometry, loads, segments: int = SURFACE_SEGMENTS):
     """fea.continuum 3D load objects for one part's PartLoads (geometry: a PlaneGeometry)."""
     P = design.parts
     tol = wall_tolerance(segments)
-    largest = max(p.magnitude for p in loads.loads)
     holes = {h.name: h for h in geometry.holes}
     out = []
     for p in loads.loads:
-        if p.magnitude <= MIN_LOAD_FRACTION * largest and abs(p.moment) <= MIN_LOAD_FRACTION * largest:
+        if loads.negligible(p.magnitude) and loads.negligible(p.moment, geometry.holes[0].radius):
             continue
         fx, fy = p.force
         if p.name not in holes:
@@ -76,10 +75,10 @@ def solid_loads(design, geometry, loads, segments: int = SURFACE_SEGMENTS):
         g = holes[p.name]
         cx, cy = g.center
         if g.role == "string":
-            if abs(fy) > MIN_LOAD_FRACTION * largest:
+            if not loads.negligible(fy):
                 out.append(CylinderBearingLoad((cx, cy, 0.0), (1.0, 0.0, 0.0), g.radius, abs(fy),
                                                (0.0, math.copysign(1.0, fy), 0.0), rel_tol=tol))
-            if abs(fx) > MIN_LOAD_FRACTION * largest:
+            if not loads.negligible(fx):
                 face_x = cx - math.copysign(P.lug_radius, fx)
                 r0, r1 = (k * g.radius for k in KNOT_RADII)
 
@@ -89,19 +88,22 @@ def solid_loads(design, geometry, loads, segments: int = SURFACE_SEGMENTS):
 
                 out.append(FaceForce(knot, (fx, 0.0, 0.0)))
             continue
-        if p.magnitude > MIN_LOAD_FRACTION * largest:
+        if not loads.negligible(p.magnitude):
             out.append(CylinderBearingLoad((cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, p.magnitude,
                                            (fx / p.magnitude, fy / p.magnitude, 0.0), rel_tol=tol))
-        if abs(p.moment) > MIN_LOAD_FRACTION * largest * g.radius:
+        if not loads.negligible(p.moment, g.radius):
             out.append(CylinderTorque((cx, cy, 0.0), (0.0, 0.0, 1.0), g.radius, p.moment, rel_tol=tol))
     return out
 
 
 def solid_support(design, geometry):
+    """The clamped patch at the back of the proximal boss: the faces within SUPPORT_RADIUS of its
+    mid-plane point, and always those round the surface vertex nearest to it (a coarse level of a
+    deep bone facets its boss with faces whose centroids all lie farther out: parts.height = 14 mm,
+    h = 4 mm, nearest centroid 2.1 mm)."""
     pin = next(h for h in geometry.holes if h.role == "pin" and h.center == (0.0, 0.0))
-    bx = pin.center[0] - design.parts.boss_radius
-    by = pin.center[1]
-    return [FaceClamp(lambda x: np.hypot(np.hypot(x[0] - bx, x[1] - by), x[2]) <= SUPPORT_RADIUS, name="support patch")]
+    back = (pin.center[0] - design.parts.boss_radius, pin.center[1], 0.0)
+    return [PatchClamp(back, SUPPORT_RADIUS, name="support patch")]
 
 
 def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float, mesh=None,

@@ -70,16 +70,25 @@ def _spans_width(region, width: float) -> bool:
 
 
 @lru_cache(maxsize=16)
-def full_width_run(design, part: str) -> tuple[float, float]:
-    """(x0, x1) of the longest stretch of the bone whose cuts are one full-width piece."""
+def full_width_run(design, part: str) -> tuple[float, float] | None:
+    """(x0, x1) of the longest stretch of the bone whose cuts are one full-width piece, or None
+    when there is none (lugs reaching far along a short bone run into the fork slot: with
+    parts.lug_radius = 15 mm on the default linkage the proximal's string channel ends where its
+    fork slot begins)."""
     xs = np.arange(RUN_STEP, _bone_length(design, part), RUN_STEP)
     width = design.parts.width
     ok = [len(s.regions) == 1 and not s.regions[0].holes and _spans_width(s.regions[0], width)
           for s in solids_sections.cross_sections(design, part, xs)]
     run = _longest_true(xs, ok)
-    if run is None or run[1] <= run[0]:
-        raise ValueError(f"part={part!r}: no full-width stretch of its bone was found for a station")
-    return run
+    return None if run is None or run[1] <= run[0] else run
+
+
+def no_station_reason(design, part: str) -> str | None:
+    """Why the part has no station (None when it has some)."""
+    if full_width_run(design, part) is None:
+        return (f"the {part} has no full-width stretch of bone (its joint features, lugs and fork slot, "
+                "meet), so no station: beam theory and the plate model hold only there")
+    return None
 
 
 @lru_cache(maxsize=64)
@@ -167,6 +176,10 @@ def _face_slope(design, part: str, x: float, fibre: str) -> float:
 
 
 def stations(design, part: str) -> list[Station]:
+    """The part's stations (top and bottom fibre of each section), none when it has no full-width
+    stretch of bone (``no_station_reason``)."""
+    if full_width_run(design, part) is None:
+        return []
     plane, both = comparable_stretches(design, part)
     x0, x1 = both if both is not None and both[1] - both[0] >= MIN_SPREAD else plane
     positions = [0.5 * (x0 + x1)] if x1 - x0 < MIN_SPREAD else [x0 + f * (x1 - x0) for f in FRACTIONS]

@@ -29,7 +29,8 @@ from linkfinger.fea.convergence import representative_h, run_study
 from linkfinger.pipeline.continuum import plane, sag, solid
 from linkfinger.pipeline.continuum import stations as st
 from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
-from linkfinger.pipeline.continuum.loads import frame_state, part_material
+from linkfinger.pipeline.continuum.loads import ROUND_OFF, frame_state, part_material
+from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.convergence import frame_convergence
 from linkfinger.pipeline.finger.load_case import worst_pose
 from linkfinger.pipeline.output import write_atomic
@@ -161,14 +162,18 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
     """Everything the report needs: loads, station comparison, hole Kt, studies, fields.
 
     Returns a dict with 'pose', 'loads' (part -> PartLoads), 'stations' (rows), 'holes' (rows),
-    'studies' (part -> StudyResult), 'plane' / 'solid' (part -> continuum result), 'reactions'.
+    'sag' (rows), 'notes' (why a part has no station), 'studies' (part -> StudyResult), 'plane' / 'solid'
+    (part -> continuum result), 'reactions'.
     """
     pose = tuple(pose) if pose is not None else worst_pose(config)
     result, frame_result, loads = frame_state(config, pose)
     station_rows, hole_rows, sag_rows, studies, plane_results, solid_results, reactions = [], [], [], {}, {}, {}, {}
+    notes = []
     for part in PART_NAMES:
         stations = st.stations(config.design, part)
-        frame_sag = sag.frame_sag(result.model, frame_result, part)
+        if not stations:
+            notes.append(st.no_station_reason(config.design, part))
+        frame_sag = sag.frame_sag(config.design, result.model, frame_result, part)
         bone = (frame_sag["x_mm"], config.design.parts.width)
         study, finest, geometry = plane_study(config, part, loads[part], stations, levels, progress, bone)
         studies[part], plane_results[part] = study, finest
@@ -183,7 +188,9 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             solid_results[part] = res3
             reactions[part]["3D"] = res3.reactions
         # the scale of each station: its larger fibre stress (a fibre near the neutral axis has
-        # almost no stress, and a percentage of it says nothing)
+        # almost no stress, and a percentage of it says nothing); a station of a bone the load case
+        # leaves unloaded (no tip load: the distal bone) has only round-off, and no percentage
+        floor = ROUND_OFF * loads[part].reference_force / (config.design.parts.width * config.design.parts.height)
         frame = frame_station_stresses(config.design, result.model, frame_result, stations)
         for s in stations:
             key = f"{s.part} {s.label} {s.fibre}"
@@ -192,6 +199,13 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             beam = f["von_mises_tapered"]
             scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
             v2, v3 = q.values[-1], solid_vals.get(key)
+
+            def of_scale(value, reference, scale=scale):
+                return None if value is None or scale <= floor else 100.0 * (value - reference) / scale
+
+            def of_beam(value, scale=scale, beam=beam):
+                return None if scale <= floor else _percent(value, beam)
+
             station_rows.append({
                 "part": part, "station": s.label, "x_mm": s.x, "fibre": s.fibre, "y_mm": s.y,
                 "face_slope": s.slope, "load_distance_depths": s.load_distance / s.depth,
@@ -199,23 +213,30 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "frame_element": f["element"], "frame_sigma": f["sigma"], "frame_von_mises": f["von_mises"],
                 "frame_tapered_von_mises": beam,
                 "frame_stepped_von_mises": f["von_mises_stepped"], "plane_von_mises": v2, "solid_von_mises": v3,
-                "plane_diff_pct": _percent(v2, beam), "solid_diff_pct": _percent(v3, beam),
+                "plane_diff_pct": of_beam(v2), "solid_diff_pct": of_beam(v3),
                 "station_scale": scale,
-                "plane_diff_pct_of_scale": 100.0 * (v2 - beam) / scale,
-                "solid_diff_pct_of_scale": None if v3 is None else 100.0 * (v3 - beam) / scale,
-                "plane_diff_pct_of_scale_untapered": 100.0 * (v2 - f["von_mises"]) / scale,
+                "plane_diff_pct_of_scale": of_scale(v2, beam),
+                "solid_diff_pct_of_scale": of_scale(v3, beam),
+                "plane_diff_pct_of_scale_untapered": of_scale(v2, f["von_mises"]),
                 "gci_pct": _gci_pct(q), "convergence": q.label,
                 "solid_gci_pct": _gci_pct(solid_q.get(key)),
                 "solid_convergence": None if key not in solid_q else solid_q[key].label,
             })
         q2, q3 = study[_sag_key(part)], solid_q.get(_sag_key(part))
+        # a sag of a bone the load case leaves unloaded is round-off: no percentage of it
+        sag_floor = ROUND_OFF * loads[part].reference_force * frame_sag["x_mm"][2] ** 3 / (
+            3.0 * part_material(config).E * config.design.parts.width * config.design.parts.height**3 / 12.0)
+
+        def of_sag(value, frame_mm=frame_sag["sag_mm"], floor=sag_floor):
+            return None if abs(frame_mm) <= floor else _percent(value, frame_mm)
+
         sag_rows.append({
             "part": part, "x_mm": frame_sag["x_mm"], "frame_mm": frame_sag["sag_mm"],
             "plane_mm": q2.values[-1], "plane_gci_pct": _gci_pct(q2), "plane_convergence": q2.label,
             "solid_mm": None if q3 is None else q3.values[-1], "solid_gci_pct": _gci_pct(q3),
             "solid_convergence": None if q3 is None else q3.label,
-            "plane_diff_pct": _percent(q2.values[-1], frame_sag["sag_mm"]),
-            "solid_diff_pct": None if q3 is None else _percent(q3.values[-1], frame_sag["sag_mm"]),
+            "plane_diff_pct": of_sag(q2.values[-1]),
+            "solid_diff_pct": None if q3 is None else of_sag(q3.values[-1]),
         })
         for h, p in plane.loaded_holes(geometry, loads[part]):
             q = study[f"{part} hole {h.name} peak"]
@@ -229,7 +250,8 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
                 "idealised": h.role == "string",
             })
     return {"pose": {"CD": pose[0], "DG": pose[1]}, "frame_fos": result.fos, "loads": loads,
-            "stations": station_rows, "holes": hole_rows, "sag": sag_rows, "studies": studies, "plane": plane_results,
+            "stations": station_rows, "holes": hole_rows, "sag": sag_rows, "notes": notes, "studies": studies,
+            "plane": plane_results,
             "solid": solid_results, "reactions": reactions}
 
 
@@ -237,14 +259,14 @@ def write_vtu(result, path) -> Path:
     """:func:`vtu_bytes` written atomically to ``path`` (which must end in .vtu)."""
     path = Path(path)
     if path.suffix != ".vtu":
-        raise ValueError(f"path={str(path)!r} is invalid: must end in .vtu")
+        raise InputError(f"path={str(path)!r} is invalid: must end in .vtu")
     return write_atomic(path, vtu_bytes(result))
 
 
 def summary(data: dict) -> dict:
     """JSON-ready summary of continuum_verification's result (no meshes)."""
     return {"pose": data["pose"], "frame_fos": data["frame_fos"], "stations": data["stations"],
-            "holes": data["holes"], "bone_sag": data["sag"], "loads": {p: pl.to_dict() for p, pl in data["loads"].items()},
+            "holes": data["holes"], "bone_sag": data["sag"], "notes": data["notes"], "loads": {p: pl.to_dict() for p, pl in data["loads"].items()},
             "reactions_N": {p: {k: {n: list(v) for n, v in r.items()} for k, r in d.items()}
                             for p, d in data["reactions"].items()},
             "studies": {p: s.to_dict() for p, s in data["studies"].items()}}
