@@ -50,12 +50,14 @@ def convergence_ratio(f: np.ndarray) -> float:
 def test_einsum_stiffness_matches_stock_scikit_fem_2d_and_3d():
     tri = mesh_polygon([(0, 0), (6, 0), (6, 2), (0, 2)], [Circle((3, 1), 0.5)], h=0.7)
     K = assemble_stiffness(p2_basis_2d(tri), PLA.plane_stress_matrix())
-    stock = asm(linear_elasticity(*plane_stress(PLA.E, PLA.nu)), Basis(tri, ElementVector(ElementTriP2()), intorder=2))
+    stock = asm(linear_elasticity(*plane_stress(PLA.E, PLA.nu)),
+                Basis(tri, ElementVector(ElementTriP2()), intorder=2))
     assert abs(K - stock).max() <= 1e-10 * abs(stock).max()
 
     tet = MeshTet.init_tensor(np.linspace(0, 4, 4), np.linspace(0, 1, 3), np.linspace(0, 1, 3))
     K3 = assemble_stiffness(p2_basis_3d(tet), PLA.solid_matrix())
-    stock3 = asm(linear_elasticity(*lame_parameters(PLA.E, PLA.nu)), Basis(tet, ElementVector(ElementTetP2()), intorder=2))
+    stock3 = asm(linear_elasticity(*lame_parameters(PLA.E, PLA.nu)),
+                 Basis(tet, ElementVector(ElementTetP2()), intorder=2))
     assert abs(K3 - stock3).max() <= 1e-10 * abs(stock3).max()
 
 
@@ -95,7 +97,8 @@ def test_model_errors_name_the_problem():
 
 def test_mesh_polygon_area_and_sizes():
     r, h, h_local = 2.0, 2.0, 0.25
-    m = mesh_polygon([(0, 0), (20, 0), (20, 10), (0, 10)], [Circle((10, 5), r)], h=h, refinements=[Refinement((10, 5), r + 0.5, h_local)])
+    m = mesh_polygon([(0, 0), (20, 0), (20, 10), (0, 10)], [Circle((10, 5), r)], h=h,
+                     refinements=[Refinement((10, 5), r + 0.5, h_local)])
     e1, e2 = m.p[:, m.t[1]] - m.p[:, m.t[0]], m.p[:, m.t[2]] - m.p[:, m.t[0]]
     area = 0.5 * np.abs(e1[0] * e2[1] - e1[1] * e2[0]).sum()
     n_wall = np.sum(np.abs(np.hypot(m.p[0] - 10, m.p[1] - 5) - r) < 1e-9)
@@ -219,7 +222,8 @@ def test_lug_bearing_peak_is_finite_and_on_loaded_side():
     R, d, F, t = 10.0, 8.0, 100.0, 3.0
     peaks = []
     for h_hole in (0.4, 0.2, 0.1):
-        m = mesh_polygon(_lug_outline(R), [Circle((20, 0), d / 2)], h=2.0, refinements=[Refinement((20, 0), d / 2 + 1, h_hole)])
+        m = mesh_polygon(_lug_outline(R), [Circle((20, 0), d / 2)], h=2.0,
+                         refinements=[Refinement((20, 0), d / 2 + 1, h_hole)])
         r = solve_plane_stress(m, PLA, t, [EdgeClamp(lambda x: x[0] < 1e-9)], [BearingLoad((20, 0), d / 2, F, 0.0)])
         peak = r.peak_von_mises((20, 0), d / 2 + 2)
         peaks.append(peak.value)
@@ -238,7 +242,8 @@ def test_pinned_hole_support_balances_load_without_singularity():
     R, d, F, t = 10.0, 8.0, 100.0, 3.0
     peaks = []
     for h_hole in (0.4, 0.2, 0.1):
-        m = mesh_polygon(_lug_outline(R), [Circle((20, 0), d / 2)], h=1.0, refinements=[Refinement((20, 0), d / 2 + 1, h_hole)])
+        m = mesh_polygon(_lug_outline(R), [Circle((20, 0), d / 2)], h=1.0,
+                         refinements=[Refinement((20, 0), d / 2 + 1, h_hole)])
         r = solve_plane_stress(
             m, PLA, t,
             [PinnedHole((20, 0), d / 2, reaction_direction_deg=0.0), PointSupport((0, 0), (1,))],
@@ -295,7 +300,8 @@ def test_bearing_load_on_3d_cylindrical_hole():
     part = box.difference(pin, engine="manifold")
     m = tetrahedralize_surface(part.vertices, part.faces, 2.5)
     F = 100.0
-    r = solve_solid(m, PLA, [FaceClamp(lambda x: x[0] < 1e-6)], [CylinderBearingLoad((20, 0, 0), (0, 0, 1), 4.0, F, (1, 0, 0))])
+    r = solve_solid(m, PLA, [FaceClamp(lambda x: x[0] < 1e-6)],
+                    [CylinderBearingLoad((20, 0, 0), (0, 0, 1), 4.0, F, (1, 0, 0))])
     assert abs(r.solver_info["bearing_scale"] - 1.0) < 0.005  # p0 = 4F/(pi d L) nearly exact on a 48-gon
     assert r.reactions["clamp"][0] == pytest.approx(-F, rel=1e-8)
     peak = r.peak_von_mises((20, 0, 2.5), 6.0)

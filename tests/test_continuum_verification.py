@@ -95,7 +95,7 @@ def test_frame_deflection_slope_meets_the_next_node_and_sag_needs_no_inner_node(
     compiled = model.frame.compile()
     EI = dict(zip(compiled.beam_names, compiled.beam_EI))
     checked = 0
-    for part, names in model.bone_elements.items():
+    for names in model.bone_elements.values():
         for name in names[:-1]:  # the last element of a bone ends at a pin (a moment release)
             member, L = model.frame.members[name], model.frame.length(name)
             M0, ML = frame_result.member_forces(name, [0.0, L]).M
@@ -106,7 +106,8 @@ def test_frame_deflection_slope_meets_the_next_node_and_sag_needs_no_inner_node(
     one = load_config(overrides=["fea.elements_per_bone=1"])
     r1, f1, _ = continuum_loads.frame_state(one, POSE)
     for part in ("proximal", "intermediate", "distal"):
-        s1, s3 = (sag.frame_sag(c.design, r.model, f, part) for c, r, f in ((one, r1, f1), (config, result, frame_result)))
+        s1, s3 = (sag.frame_sag(c.design, r.model, f, part)
+                  for c, r, f in ((one, r1, f1), (config, result, frame_result)))
         assert s1["x_mm"] == s3["x_mm"] and math.isfinite(s1["sag_mm"]) and s1["sag_mm"] != 0.0
 
 
@@ -221,3 +222,30 @@ def test_hole_kt_factors_and_switch(state):
     off = hole_kt.hole_kt_factors(config.__class__(**{**vars(config), "fea": config.fea.__class__(
         **{**vars(config.fea), "hole_kt": False})}), POSE)
     assert off["fos"] == off["frame_fos"] and "false" in off["uses"]
+
+
+def test_deep_bone_coarse_3d_level_is_held_by_its_support_patch():
+    """Issue 10: with parts.height = 14 mm the coarsest 3D level (h = 4 mm) has no boundary-face
+    centroid within SUPPORT_RADIUS of the back of the boss; the support patch still holds (the faces
+    round the nearest surface vertex), carries only the loads' imbalance, and the model's stations
+    agree with the frame's beam stress."""
+    from linkfinger.pipeline.continuum import solid
+
+    config = load_config(overrides=["parts.height=14"])
+    result, frame_result, loads = continuum_loads.frame_state(config, POSE)
+    geometry = plane.plane_geometry(config.design, "proximal")
+    mesh = solid.mesh_solid(config.design, "proximal", cv.SOLID_LEVELS_H[0])
+    centroids = mesh.p[:, mesh.facets[:, mesh.boundary_facets()]].mean(axis=1)
+    back = np.array([[-config.design.parts.boss_radius], [0.0], [0.0]])
+    assert np.linalg.norm(centroids - back, axis=0).min() > solid.SUPPORT_RADIUS
+    res = solid.solve_part_3d(config.design, geometry, loads["proximal"], continuum_loads.part_material(config),
+                              cv.SOLID_LEVELS_H[0], mesh=mesh)
+    largest = max(p.magnitude for p in loads["proximal"].loads)
+    assert np.linalg.norm(res.reactions["support patch"]) < 1e-6 * largest
+    stations = st.stations(config.design, "proximal")
+    frame = cv.frame_station_stresses(config.design, result.model, frame_result, stations)
+    values, _ = cv.measure_solid(res, geometry, loads["proximal"], stations, config.design.parts)
+    for s in stations:
+        scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
+        v3 = values[f"proximal {s.label} {s.fibre}"]
+        assert abs(v3 - frame[(s.x, s.fibre)]["von_mises_tapered"]) / scale < 0.10, s

@@ -1,5 +1,9 @@
 """Random parameter sets never crash the pipeline: a clean result or one clean error line.
 
+The first test (below) fuzzes the cheap steps with in-range and out-of-range values; the tests at
+the end of the file run the continuum verification (2D) and the whole report (3D included) on
+designs drawn across the documented ranges.
+
 Hypothesis draws a few ``section.key`` overrides at a time (in range, just outside, NaN, inf,
 huge, negative, zero, wrong types) and feeds them through ``load_config(overrides=...)`` as the
 command line's ``--set`` would, then through the cheap pipeline steps: the kinematics pose
@@ -180,7 +184,8 @@ def run_pipeline(texts) -> str:
 
 
 # derandomize: the same 500 examples every run, so CI is reproducible (widen with a local seed)
-@settings(max_examples=500, deadline=None, database=None, derandomize=True, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=500, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow])
 @given(overrides)
 def test_random_parameter_sets_give_a_result_or_a_clean_error(texts):
     with warnings.catch_warnings():
@@ -213,3 +218,187 @@ def test_pin_hole_wider_than_the_lug_window_still_analyses():
     # found by this fuzz test: a cut of the arm A-C inside a pin hole wider than the lug window
     # raised "misses the solid"; such cuts are now skipped like cuts a hole splits
     assert run_pipeline(("parts.pin_clearance=1.8567997440109982",)) == "analysed"
+
+
+# --- the whole report path, continuum included ---------------------------------------------------
+#
+# Designs drawn across the documented ranges of linkage.*, parts.*, loads.*, material.* and fea.*:
+# half of them the paper's finger scaled as a whole (so they stay assemblable), each with one to
+# three keys drawn anywhere in their declared range (its two ends included). A design must either
+# be refused when the configuration is validated (the package's InputError, one line naming the
+# parameter), or carry the load case through the frame analysis or say in one line that the
+# finger cannot (AnalysisError: "both strings go slack", an ill-conditioned frame), and then give
+# a complete, consistent continuum verification: finite stresses, part loads that balance, supports
+# that carry only round-off, stations on every bone (or a note saying why a bone has none), the sag
+# of every bone, a Kt at every loaded hole and the VTU fields. The 2D study (what the report runs,
+# with the hole Kt of the gate) runs on every drawn design; the whole report, the 3D study included,
+# on two: parts.height = 14 mm (issue 10) and one drawn design.
+
+from hypothesis import assume, example  # noqa: E402
+
+from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors  # noqa: E402
+from linkfinger.pipeline.continuum.loads import ROUND_OFF  # noqa: E402
+from linkfinger.pipeline.continuum.verification import verification  # noqa: E402
+from linkfinger.pipeline.errors import BAD_INPUT, FAILED_ANALYSIS  # noqa: E402
+from linkfinger.pipeline.finger.load_case import worst_pose  # noqa: E402
+
+CONTINUUM_SECTIONS = ("linkage", "parts", "loads", "material", "fea")
+# in-range values that only make the study slower, kept near the cheap end (the whole ranges of
+# these keys are covered by the tests below the fuzz test and by the frame fuzz test above)
+CONTINUUM_CHEAP = {
+    "parts.segments": (8, 64),
+    "parts.fillet_steps": (1, 8),
+    "parts.sweep_step_deg": (0.5, 10.0),
+    "fea.elements_per_bone": (1, 24),
+    "fea.elements_per_arm": (1, 24),
+    "fea.stations_per_element": (2, 30),
+    "fea.sweep_poses": (2, 30),
+}
+CONTINUUM_KEYS = sorted(k for k in FIELDS if k.split(".")[0] in CONTINUUM_SECTIONS and k != "fea.solid_verification")
+REACTION_TOL = {"2D": 1e-4, "3D": 1e-3}  # of the finger's force scale
+
+
+def _documented(key):
+    """Any value the declaration allows: its ends (just inside an open end), or anywhere between."""
+    meta, default = FIELDS[key]
+    if meta.get("choices"):
+        return st.sampled_from(meta["choices"])
+    if meta["kind"] is bool:
+        return st.booleans()
+    if key in CONTINUUM_CHEAP:
+        lo, hi = CONTINUUM_CHEAP[key]
+        return st.integers(lo, hi) if meta["kind"] is int else st.floats(lo, hi)
+    lo = meta["ge"] if meta.get("ge") is not None else meta["gt"] + max(1e-6, 1e-6 * abs(meta["gt"]))
+    hi = meta["le"] if meta.get("le") is not None else meta["lt"] - 1e-6
+    if meta["kind"] is int:
+        return st.integers(int(math.ceil(lo)), int(hi))
+    near = st.floats(0.5, 2.0).map(lambda f: min(max(f * (default or 1.0), lo), hi))
+    return st.one_of(st.sampled_from([lo, hi]), st.floats(lo, hi), near)
+
+
+@st.composite
+def documented_designs(draw):
+    texts = []
+    if draw(st.booleans()):
+        scale = draw(st.floats(0.5, 3.5))
+        linkage, parts = sections()["linkage"], sections()["parts"]
+        texts += [f"linkage.{k}={_toml(getattr(linkage, k) * scale)}" for k in LINKAGE_LENGTHS + ("stroke",)]
+        texts += [f"parts.{k}={_toml(getattr(parts, k) * scale)}" for k in PART_SIZES]
+    keys = draw(st.lists(st.sampled_from(CONTINUUM_KEYS), min_size=1, max_size=3, unique=True))
+    overrides = {t.split("=")[0]: t for t in texts}
+    overrides.update({k: f"{k}={_toml(draw(_documented(k)))}" for k in keys})
+    return tuple(overrides.values())
+
+
+def _validated(texts):
+    """The validated Config, or None after checking the refusal is the package's InputError."""
+    try:
+        return load_config(overrides=list(texts)).validate()
+    except BAD_INPUT as exc:
+        assert "\n" not in str(exc) and names_a_parameter(str(exc)), f"{texts}: {exc}"
+        event("refused by validation")
+        return None
+
+
+def _carried(config, texts):
+    """The worst pose, or None after checking the frame's refusal of the load case is one line."""
+    try:
+        return worst_pose(config)
+    except FAILED_ANALYSIS as exc:
+        assert "\n" not in str(exc), f"{texts}: {exc!r}"
+        event("frame cannot carry the load case")
+        return None
+
+
+def _finite(value) -> bool:
+    return isinstance(value, float) and math.isfinite(value)
+
+
+def check_verification(config, data, kt, solid_parts) -> None:
+    """A complete, consistent continuum verification (the report's data)."""
+    s = data["summary"]
+    parts = ("proximal", "intermediate", "distal")
+    loads = s["loads"]
+    reference = max([config.loads.tip_N, config.loads.string_N, config.loads.rubber_N]
+                    + [p["magnitude_N"] for part in parts for p in loads[part]["loads"]])
+    for part in parts:
+        unloaded = all(p["magnitude_N"] <= ROUND_OFF * reference for p in loads[part]["loads"])
+        assert unloaded or loads[part]["imbalance"] < 1e-6, (part, loads[part]["imbalance"])
+        for model, reactions in s["reactions_N"][part].items():
+            for name, r in reactions.items():
+                assert all(_finite(v) for v in r) and math.hypot(*r) <= REACTION_TOL[model] * reference, \
+                    (part, model, name, r)
+        rows = [r for r in s["stations"] if r["part"] == part]
+        assert bool(rows) != any(part in note for note in s["notes"]), (part, s["notes"])
+        assert len(rows) % 2 == 0 and {r["fibre"] for r in rows} <= {"top", "bottom"}
+        floor = ROUND_OFF * reference / (config.design.parts.width * config.design.parts.height)
+        for r in rows:
+            for key in ("frame_sigma", "frame_von_mises", "frame_tapered_von_mises", "plane_von_mises",
+                        "station_scale"):
+                assert _finite(r[key]), (part, key, r)
+            assert r["plane_von_mises"] >= 0 and r["station_scale"] >= 0
+            for key in ("plane_diff_pct_of_scale", "plane_diff_pct_of_scale_untapered"):
+                assert _finite(r[key]) if r["station_scale"] > floor else r[key] is None, (part, key, r)
+            assert (r["solid_von_mises"] is not None) == (part in solid_parts), (part, r)
+            if part in solid_parts:
+                assert _finite(r["solid_von_mises"]) and r["solid_von_mises"] >= 0
+            for key in ("gci_pct", "solid_gci_pct", "plane_diff_pct", "solid_diff_pct", "solid_diff_pct_of_scale"):
+                assert r[key] is None or _finite(r[key]), (part, key, r)
+        (sag,) = [r for r in s["bone_sag"] if r["part"] == part]
+        assert _finite(sag["frame_mm"]) and _finite(sag["plane_mm"]), sag
+        assert (sag["solid_mm"] is not None) == (part in solid_parts)
+        assert sag["solid_mm"] is None or _finite(sag["solid_mm"])
+        x0, xm, x1 = sag["x_mm"]
+        assert 0 < x0 < xm < x1
+        for h in (r for r in s["holes"] if r["part"] == part):
+            assert all(_finite(h[k]) and h[k] > 0 for k in ("force_N", "peak_plane", "nominal", "kt")), h
+            assert (h["peak_solid"] is not None) == (part in solid_parts), h
+        assert f"{part}_2d.vtu" in data["fields"] and (f"{part}_3d.vtu" in data["fields"]) == (part in solid_parts)
+    assert all(len(b) > 0 for b in data["fields"].values())
+    assert not math.isnan(kt["fos"]) and kt["fos"] > 0
+    if config.fea.hole_kt:
+        assert kt["fos"] == min(kt["frame_fos"], kt["hole_fos"])
+    else:
+        assert kt["fos"] == kt["frame_fos"]
+
+
+# derandomize: the same 16 designs every run
+@settings(max_examples=16, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(texts=documented_designs())
+def test_documented_designs_give_a_consistent_2d_verification_or_a_refusal(texts):
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        config = _validated(texts)
+        if config is None:
+            return
+        pose = _carried(config, texts)
+        if pose is None:
+            return
+        data = verification(config, pose, solid_parts=())
+        check_verification(config, data, hole_kt_factors(config, pose), ())
+        event("verified")
+
+
+@settings(max_examples=1, deadline=None, database=None, derandomize=True,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(texts=documented_designs())
+@example(texts=("parts.height=14",))  # issue 10: the 3D support patch found no face on a coarse level
+def test_whole_report_with_the_3d_study(tmp_path_factory, texts):
+    from linkfinger.pipeline.report.document import write_report
+
+    texts = (*texts, "fea.solid_verification=true")
+    config = _validated(texts)
+    assume(config is not None)
+    assume(_carried(config, texts) is not None)
+    event(f"report of {' '.join(texts)}")
+    out = tmp_path_factory.mktemp("report")
+    document = write_report(config, out, progress=False)
+    assert {"parameters", "kinematics", "parts", "pictures", "fea", "convergence"} <= set(document["sections"])
+    verified = document["sections"]["convergence"]["verification"]
+    assert (out / "fields" / "proximal_3d.vtu").stat().st_size > 0
+    assert all((out / "fields" / f"{p}_2d.vtu").stat().st_size > 0 for p in ("proximal", "intermediate", "distal"))
+    fields = {p.name: p.read_bytes() for p in (out / "fields").iterdir()}
+    check_verification(config, {"summary": verified, "fields": fields}, document["sections"]["convergence"]["hole_kt"],
+                       ("proximal",))
+    assert (out / "report.md").read_text().count("proximal") > 0

@@ -100,7 +100,8 @@ def hole_edges(basis: CellBasis, center, radius: float, rel_tol: float = 1e-4) -
     d = np.linalg.norm(mesh.p[:, nodes.ravel()] - c, axis=0).reshape(nodes.shape)
     on = np.all(np.abs(d - radius) <= rel_tol * radius + 1e-9, axis=0)
     if not np.any(on):
-        raise InputError(f"hole center={tuple(center)} radius={radius} mm is invalid: no boundary edge lies on that circle")
+        raise InputError(f"hole center={tuple(center)} radius={radius} mm is invalid: "
+                         "no boundary edge lies on that circle")
     return facets[on]
 
 
@@ -138,7 +139,8 @@ def bearing_peak_pressure(force: float, radius: float, thickness: float) -> floa
     return 2.0 * force / (math.pi * radius * thickness)
 
 
-def bearing_load(basis: CellBasis, center, radius: float, force: float, direction_rad: float, thickness: float) -> np.ndarray:
+def bearing_load(basis: CellBasis, center, radius: float, force: float, direction_rad: float,
+                 thickness: float) -> np.ndarray:
     """Nodal forces of a pin bearing on the half of the hole facing `direction_rad`."""
     facets = hole_edges(basis, center, radius)
     p0 = bearing_peak_pressure(force, radius, thickness)
@@ -225,7 +227,8 @@ def patch_traction(basis: CellBasis, point, force, radius: float, thickness: flo
     unit = fvec / norm if norm > 0 else np.array([1.0, 0.0])
     facets = boundary_edges(basis, lambda x: np.hypot(x[0] - px, x[1] - py) <= radius)
     if facets.size == 0:
-        raise InputError(f"patch at point={tuple(point)} radius={radius} mm is invalid: no boundary edge lies within it")
+        raise InputError(f"patch at point={tuple(point)} radius={radius} mm is invalid: "
+                         "no boundary edge lies within it")
     _, _, x, ds = _edge_points(basis, facets)
     lever = (x[0] - px) * unit[1] - (x[1] - py) * unit[0]
     i0, i1, i2 = ds.sum(), (lever * ds).sum(), (lever * lever * ds).sum()

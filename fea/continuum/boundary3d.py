@@ -62,7 +62,8 @@ def cylinder_faces(mesh: MeshTet, axis_point, axis, radius: float, rel_tol: floa
     dist = np.linalg.norm(v - e * (e * v).sum(axis=0), axis=0).reshape(3, -1)
     on = np.all(np.abs(dist - radius) <= rel_tol * radius, axis=0)
     if not on.any():
-        raise InputError(f"cylinder radius={radius} mm about {tuple(np.ravel(a))} is invalid: no boundary face lies on it")
+        raise InputError(f"cylinder radius={radius} mm about {tuple(np.ravel(a))} is invalid: "
+                         "no boundary face lies on it")
     return facets[on]
 
 

@@ -68,7 +68,8 @@ def _size_field(h: float, refinements: Sequence[Refinement]):
 def _as_ring(ring, name: str) -> np.ndarray:
     arr = np.asarray(ring, dtype=float)
     if arr.ndim != 2 or arr.shape[1] != 2 or arr.shape[0] < 3 or not np.all(np.isfinite(arr)):
-        raise InputError(f"{name} is invalid: must be a finite (n >= 3, 2) array of mm coordinates, got shape {arr.shape}")
+        raise InputError(f"{name} is invalid: must be a finite (n >= 3, 2) array of mm coordinates, "
+                         f"got shape {arr.shape}")
     if np.allclose(arr[0], arr[-1]):
         arr = arr[:-1]
     return arr
@@ -104,7 +105,8 @@ def _snap_to_circles(p: np.ndarray, boundary: np.ndarray, circles: Sequence[tupl
         d = np.hypot(p[boundary, 0] - c.center[0], p[boundary, 1] - c.center[1])
         tol = 2.0 * c.radius * (1.0 - math.cos(math.pi / n)) + 1e-9 * c.radius
         on = boundary[np.abs(d - c.radius) < tol]
-        p[on] = np.asarray(c.center) + (p[on] - np.asarray(c.center)) * (c.radius / np.hypot(*(p[on] - c.center).T))[:, None]
+        rel = p[on] - np.asarray(c.center)
+        p[on] = np.asarray(c.center) + rel * (c.radius / np.hypot(rel[:, 0], rel[:, 1]))[:, None]
 
 
 def mesh_polygon(
@@ -217,8 +219,10 @@ def tetrahedralize_surface(
             switches=f"pq{radius_edge_ratio:g}/{min_dihedral_deg:g}a{max_volume:.10g}Q"
         )[:2]
     if len(elems) == 0:
-        raise InputError("surface could not be tetrahedralised (TetGen returned no elements): check for self-intersections")
-    return MeshTet(np.ascontiguousarray(np.asarray(nodes, dtype=float).T), np.ascontiguousarray(np.asarray(elems, dtype=np.int64).T))
+        raise InputError("surface could not be tetrahedralised (TetGen returned no elements): "
+                         "check for self-intersections")
+    return MeshTet(np.ascontiguousarray(np.asarray(nodes, dtype=float).T),
+                   np.ascontiguousarray(np.asarray(elems, dtype=np.int64).T))
 
 
 def load_surface(path: str) -> tuple[np.ndarray, np.ndarray]:

@@ -97,7 +97,8 @@ class BearingLoad:
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.force) and self.force >= 0):
-            raise InputError(f"BearingLoad force={self.force!r} N is invalid: must be finite and >= 0 (use direction_deg to reverse)")
+            raise InputError(f"BearingLoad force={self.force!r} N is invalid: must be finite and >= 0 "
+                             "(use direction_deg to reverse)")
 
 
 @dataclass(frozen=True)
@@ -170,7 +171,8 @@ def _load_vector(basis: CellBasis, load, thickness: float) -> np.ndarray:
         return bd.bearing_load(basis, load.center, load.radius, load.force, math.radians(load.direction_deg), thickness)
     if isinstance(load, HoleTorque):
         facets = bd.hole_edges(basis, load.center, load.radius)
-        return bd.edge_load(basis, facets, bd.wall_torque(basis, facets, load.center, load.moment, thickness), thickness)
+        traction = bd.wall_torque(basis, facets, load.center, load.moment, thickness)
+        return bd.edge_load(basis, facets, traction, thickness)
     if isinstance(load, PatchForce):
         facets, traction = bd.patch_traction(basis, load.point, load.force, load.radius, thickness)
         return bd.edge_load(basis, facets, traction, thickness)

@@ -29,7 +29,8 @@ def peak_in_disc(values: np.ndarray, coords: np.ndarray, center=None, radius: fl
         c = np.asarray(center, dtype=float).reshape(-1, 1)
         mask = np.linalg.norm(coords - c, axis=0) <= radius
         if not mask.any():
-            raise InputError(f"center={tuple(np.ravel(center))}, radius={radius} mm is invalid: no mesh node lies within it")
+            raise InputError(f"center={tuple(np.ravel(center))}, radius={radius} mm is invalid: "
+                             "no mesh node lies within it")
     k = np.flatnonzero(mask)[np.argmax(values[mask])]
     return PeakStress(float(values[k]), tuple(float(v) for v in coords[:, k]))
 

@@ -51,7 +51,8 @@ def _direct(A: sp.csr_matrix, b: np.ndarray, solver: str, definite: bool) -> np.
         try:
             x = np.asarray(pardiso.solve(_upper_with_diagonal(A), b))
         except Exception as exc:  # pypardiso raises on a zero pivot
-            raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, add supports") from exc
+            raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, "
+                                      "add supports") from exc
         finally:
             pardiso.free_memory(everything=True)
             pardiso.set_matrix_type(11)
@@ -61,7 +62,8 @@ def _direct(A: sp.csr_matrix, b: np.ndarray, solver: str, definite: bool) -> np.
     try:
         return spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(b)
     except RuntimeError as exc:  # "Factor is exactly singular"
-        raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, add supports") from exc
+        raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, "
+                                  "add supports") from exc
 
 
 def rigid_body_modes(coords: np.ndarray) -> np.ndarray:
@@ -85,7 +87,8 @@ def _amg(A: sp.csr_matrix, b: np.ndarray, rtol: float, near_nullspace: np.ndarra
     residuals: list[float] = []
     x = ml.solve(b, tol=rtol, accel="cg", maxiter=2000, residuals=residuals)
     if residuals and residuals[-1] > 10 * rtol * max(np.linalg.norm(b), 1e-300):
-        raise ContinuumSolveError(f"CG+AMG did not converge: residual {residuals[-1]:.3e} after {len(residuals)} iterations")
+        raise ContinuumSolveError(f"CG+AMG did not converge: residual {residuals[-1]:.3e} "
+                                  f"after {len(residuals)} iterations")
     return x
 
 

@@ -60,6 +60,7 @@ def hole_kt_factors(config, pose=None) -> dict:
         data["fos"], data["uses"] = data["hole_fos"], f"hole Kt at {data['governing_hole']} (fea.hole_kt = true)"
     else:
         data["fos"] = data["frame_fos"]
-        data["uses"] = "frame stress (fea.hole_kt = false)" if not use_kt else "frame stress (it governs over the hole Kt)"
+        data["uses"] = ("frame stress (fea.hole_kt = false)" if not use_kt
+                        else "frame stress (it governs over the hole Kt)")
     data["hole_kt_enabled"] = use_kt
     return data

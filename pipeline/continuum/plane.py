@@ -18,8 +18,10 @@ hole Kt (a ratio of two stresses of the same model) does not depend on the thick
 Loads: pins and holes take a cosine ``BearingLoad``; the MCP clamp moment at A (the frame clamps A)
 enters as a ``HoleTorque``, a uniform tangential shear on the A hole wall, scaled so its moment is
 exact on the meshed chords; the fingertip load at K is a ``PatchForce`` on the pad within
-``TIP_PATCH`` mm of K (resultant exact, no moment about K). Supports: a ``PinnedHole`` at the part's proximal pin plus one ``PointSupport`` (y) at the back
-of the boss; the loads balance, so both reactions come out at round-off level (reported).
+``TIP_PATCH`` mm of K (resultant exact, no moment about K). Loads that are frame round-off
+(``PartLoads.negligible``) are left out. Supports: a ``PinnedHole`` at the part's proximal pin
+plus one ``PointSupport`` (y) at the back of the boss; the loads balance, so both reactions come
+out at round-off level (reported).
 """
 
 from __future__ import annotations
@@ -92,7 +94,8 @@ def true_bearing_thickness(design, part: str, hole) -> float:
 def plane_geometry(design, part: str) -> PlaneGeometry:
     profile = solids_sections.side_profile(design, part)
     if len(profile.regions) != 1:
-        raise AnalysisError(f"the {part} side profile has {len(profile.regions)} pieces: no plane model of it can be built")
+        raise AnalysisError(f"the {part} side profile has {len(profile.regions)} pieces: "
+                            "no plane model of it can be built")
     region = profile.regions[0]
     outline = sg.Polygon(region.outer).exterior
     holes = []

@@ -67,28 +67,43 @@ def measure_plane(result, geometry, loads, stations, bone=None) -> dict:
         values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
     for s in stations:
         values[f"{s.part} {s.label} {s.fibre}"] = float(result.von_mises_at(_probe(s, 2))[0])
-    for h, p in plane.loaded_holes(geometry, loads):
-        values[f"{geometry.part} hole {h.name} peak"] = result.peak_von_mises(h.center, h.radius + plane.PEAK_RING).value
+    for h, _ in plane.loaded_holes(geometry, loads):
+        peak = result.peak_von_mises(h.center, h.radius + plane.PEAK_RING)
+        values[f"{geometry.part} hole {h.name} peak"] = peak.value
     return values
 
 
-def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
-    """Mesh study of the part's plane model at h = H_COARSE / 2^k; returns (StudyResult, finest result)."""
-    geometry = plane.plane_geometry(config.design, part)
-    material = part_material(config)
+def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: bool):
+    """run_study over ``levels`` meshes: solve_level(k) -> (result, h), measure(result) -> values;
+    returns (StudyResult, the finest result)."""
     finest = {}
 
     def build(level: int):
+        result, h = solve_level(level)
+        finest["result"] = result
+        return result.u.size, h, measure(result)
+
+    study = run_study(build, levels=levels, refinement_ratio=refinement_ratio, progress=progress,
+                      round_off=REMESH_NOISE)
+    return study, finest["result"]
+
+
+def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
+    """Mesh study of the part's plane model at h = H_COARSE / 2^k; returns (StudyResult, finest result,
+    PlaneGeometry)."""
+    geometry = plane.plane_geometry(config.design, part)
+    material = part_material(config)
+
+    def solve_level(level: int):
         # h is the size-field parameter: every local size (global, at holes) halves with it, so the
         # ratio is exactly 2 (Celik's (area / N)^(1/2) departs from 2 on the coarsest level, where
         # the 12-segment minimum of the small holes takes over)
         h = H_COARSE / 2**level
-        result = plane.solve_part(config.design, geometry, loads, material, h)
-        finest["result"] = result
-        return result.u.size, h, measure_plane(result, geometry, loads, stations, bone)
+        return plane.solve_part(config.design, geometry, loads, material, h), h
 
-    study = run_study(build, levels=levels, refinement_ratio=2.0, progress=progress, round_off=REMESH_NOISE)
-    return study, finest["result"], geometry
+    study, finest = _mesh_study(levels, solve_level, lambda r: measure_plane(r, geometry, loads, stations, bone),
+                                2.0, progress)
+    return study, finest, geometry
 
 
 def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[dict, dict]:
@@ -110,20 +125,18 @@ def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, pro
     and the ratio is not constant; station values use the REMESH_NOISE floor like the 2D study."""
     geometry = plane.plane_geometry(config.design, part)
     material = part_material(config)
-    finest = {}
 
-    def build(level: int):
+    def solve_level(level: int):
         mesh = solid.mesh_solid(config.design, part, levels_h[level])
         result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level], mesh=mesh)
-        finest["result"] = result
-        values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts, bone)
-        values.update({f"{part} hole {name} peak 3D": v for name, v in peaks.items()})
         volume = float(result.basis.dx.sum())  # quadrature weights x |det J|: the tetrahedra's volume
-        return result.u.size, representative_h(volume, mesh.t.shape[1], 3), values
+        return result, representative_h(volume, mesh.t.shape[1], 3)
 
-    study = run_study(build, levels=len(levels_h), refinement_ratio=None, progress=progress,
-                      round_off=REMESH_NOISE)
-    return study, finest["result"]
+    def measure(result):
+        values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts, bone)
+        return {**values, **{f"{part} hole {name} peak 3D": v for name, v in peaks.items()}}
+
+    return _mesh_study(len(levels_h), solve_level, measure, None, progress)
 
 
 def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> float:
@@ -154,11 +167,74 @@ def _gci_pct(quantity):
     return None if quantity is None or quantity.gci_fine is None else 100.0 * quantity.gci_fine
 
 
-def _percent(a, b):
-    return None if b is None or a is None or b == 0 else 100.0 * (a - b) / b
+def _percent(a, b, floor: float = 0.0):
+    """100 (a - b) / b; None without a value or when |b| is at most ``floor`` (round-off)."""
+    return None if b is None or a is None or abs(b) <= floor else 100.0 * (a - b) / b
 
 
-def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("proximal",), progress: bool = False) -> dict:
+def _percent_of(a, b, scale: float, floor: float):
+    """100 (a - b) / scale; None without a value or when the scale is at most ``floor``."""
+    return None if a is None or scale <= floor else 100.0 * (a - b) / scale
+
+
+def _station_rows(config, part_loads, stations, frame, study, solid_q) -> list[dict]:
+    """One row a station: frame, 2D and 3D von Mises and their differences.
+
+    The scale of a station is its larger fibre stress (a fibre near the neutral axis has almost no
+    stress, and a percentage of it says nothing). A station of a bone the load case leaves
+    unloaded (no tip load: the distal bone) has only round-off, and no percentage."""
+    P = config.design.parts
+    floor = ROUND_OFF * part_loads.reference_force / (P.width * P.height)
+    rows = []
+    for s in stations:
+        key = f"{s.part} {s.label} {s.fibre}"
+        q, f = study[key], frame[(s.x, s.fibre)]
+        beam = f["von_mises_tapered"]
+        scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
+        v2 = q.values[-1]
+        v3 = solid_q[key].values[-1] if key in solid_q else None
+        rows.append({
+            "part": s.part, "station": s.label, "x_mm": s.x, "fibre": s.fibre, "y_mm": s.y,
+            "face_slope": s.slope, "load_distance_depths": s.load_distance / s.depth,
+            "solid_comparable": s.solid_comparable,
+            "frame_element": f["element"], "frame_sigma": f["sigma"], "frame_von_mises": f["von_mises"],
+            "frame_tapered_von_mises": beam,
+            "frame_stepped_von_mises": f["von_mises_stepped"], "plane_von_mises": v2, "solid_von_mises": v3,
+            "plane_diff_pct": _percent(v2, beam) if scale > floor else None,
+            "solid_diff_pct": _percent(v3, beam) if scale > floor else None,
+            "station_scale": scale,
+            "plane_diff_pct_of_scale": _percent_of(v2, beam, scale, floor),
+            "solid_diff_pct_of_scale": _percent_of(v3, beam, scale, floor),
+            "plane_diff_pct_of_scale_untapered": _percent_of(v2, f["von_mises"], scale, floor),
+            "gci_pct": _gci_pct(q), "convergence": q.label,
+            "solid_gci_pct": _gci_pct(solid_q.get(key)),
+            "solid_convergence": None if key not in solid_q else solid_q[key].label,
+        })
+    return rows
+
+
+def _sag_row(config, part_loads, frame_sag, study, solid_q) -> dict:
+    """The bone's sag in the frame, 2D and 3D; no percentage of a round-off sag (an unloaded bone:
+    below ROUND_OFF of the reference force's tip deflection of a full-width cantilever)."""
+    part = part_loads.part
+    P = config.design.parts
+    q2, q3 = study[_sag_key(part)], solid_q.get(_sag_key(part))
+    length = frame_sag["x_mm"][0] + frame_sag["x_mm"][2]
+    floor = ROUND_OFF * part_loads.reference_force * length**3 / (
+        3.0 * part_material(config).E * P.width * P.height**3 / 12.0)
+    frame_mm = frame_sag["sag_mm"]
+    return {
+        "part": part, "x_mm": frame_sag["x_mm"], "frame_mm": frame_mm,
+        "plane_mm": q2.values[-1], "plane_gci_pct": _gci_pct(q2), "plane_convergence": q2.label,
+        "solid_mm": None if q3 is None else q3.values[-1], "solid_gci_pct": _gci_pct(q3),
+        "solid_convergence": None if q3 is None else q3.label,
+        "plane_diff_pct": _percent(q2.values[-1], frame_mm, floor),
+        "solid_diff_pct": None if q3 is None else _percent(q3.values[-1], frame_mm, floor),
+    }
+
+
+def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("proximal",),
+                           progress: bool = False) -> dict:
     """Everything the report needs: loads, station comparison, hole Kt, studies, fields.
 
     Returns a dict with 'pose', 'loads' (part -> PartLoads), 'stations' (rows), 'holes' (rows),
@@ -178,66 +254,18 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
         study, finest, geometry = plane_study(config, part, loads[part], stations, levels, progress, bone)
         studies[part], plane_results[part] = study, finest
         reactions[part] = {"2D": finest.reactions}
-        solid_vals, solid_peaks, solid_q = {}, {}, {}
+        solid_peaks, solid_q = {}, {}
         if part in solid_parts:
             study3, res3 = solid_study(config, part, loads[part], stations, progress=progress, bone=bone)
             studies[f"{part} 3D"] = study3
             solid_q = {q.name: q for q in study3.quantities}
-            solid_vals = {name: q.values[-1] for name, q in solid_q.items()}
-            solid_peaks = {h.name: solid_vals[f"{part} hole {h.name} peak 3D"] for h, _ in plane.loaded_holes(geometry, loads[part])}
+            solid_peaks = {h.name: solid_q[f"{part} hole {h.name} peak 3D"].values[-1]
+                           for h, _ in plane.loaded_holes(geometry, loads[part])}
             solid_results[part] = res3
             reactions[part]["3D"] = res3.reactions
-        # the scale of each station: its larger fibre stress (a fibre near the neutral axis has
-        # almost no stress, and a percentage of it says nothing); a station of a bone the load case
-        # leaves unloaded (no tip load: the distal bone) has only round-off, and no percentage
-        floor = ROUND_OFF * loads[part].reference_force / (config.design.parts.width * config.design.parts.height)
         frame = frame_station_stresses(config.design, result.model, frame_result, stations)
-        for s in stations:
-            key = f"{s.part} {s.label} {s.fibre}"
-            q = study[key]
-            f = frame[(s.x, s.fibre)]
-            beam = f["von_mises_tapered"]
-            scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
-            v2, v3 = q.values[-1], solid_vals.get(key)
-
-            def of_scale(value, reference, scale=scale):
-                return None if value is None or scale <= floor else 100.0 * (value - reference) / scale
-
-            def of_beam(value, scale=scale, beam=beam):
-                return None if scale <= floor else _percent(value, beam)
-
-            station_rows.append({
-                "part": part, "station": s.label, "x_mm": s.x, "fibre": s.fibre, "y_mm": s.y,
-                "face_slope": s.slope, "load_distance_depths": s.load_distance / s.depth,
-                "solid_comparable": s.solid_comparable,
-                "frame_element": f["element"], "frame_sigma": f["sigma"], "frame_von_mises": f["von_mises"],
-                "frame_tapered_von_mises": beam,
-                "frame_stepped_von_mises": f["von_mises_stepped"], "plane_von_mises": v2, "solid_von_mises": v3,
-                "plane_diff_pct": of_beam(v2), "solid_diff_pct": of_beam(v3),
-                "station_scale": scale,
-                "plane_diff_pct_of_scale": of_scale(v2, beam),
-                "solid_diff_pct_of_scale": of_scale(v3, beam),
-                "plane_diff_pct_of_scale_untapered": of_scale(v2, f["von_mises"]),
-                "gci_pct": _gci_pct(q), "convergence": q.label,
-                "solid_gci_pct": _gci_pct(solid_q.get(key)),
-                "solid_convergence": None if key not in solid_q else solid_q[key].label,
-            })
-        q2, q3 = study[_sag_key(part)], solid_q.get(_sag_key(part))
-        # a sag of a bone the load case leaves unloaded is round-off: no percentage of it
-        sag_floor = ROUND_OFF * loads[part].reference_force * frame_sag["x_mm"][2] ** 3 / (
-            3.0 * part_material(config).E * config.design.parts.width * config.design.parts.height**3 / 12.0)
-
-        def of_sag(value, frame_mm=frame_sag["sag_mm"], floor=sag_floor):
-            return None if abs(frame_mm) <= floor else _percent(value, frame_mm)
-
-        sag_rows.append({
-            "part": part, "x_mm": frame_sag["x_mm"], "frame_mm": frame_sag["sag_mm"],
-            "plane_mm": q2.values[-1], "plane_gci_pct": _gci_pct(q2), "plane_convergence": q2.label,
-            "solid_mm": None if q3 is None else q3.values[-1], "solid_gci_pct": _gci_pct(q3),
-            "solid_convergence": None if q3 is None else q3.label,
-            "plane_diff_pct": of_sag(q2.values[-1]),
-            "solid_diff_pct": None if q3 is None else of_sag(q3.values[-1]),
-        })
+        station_rows += _station_rows(config, loads[part], stations, frame, study, solid_q)
+        sag_rows.append(_sag_row(config, loads[part], frame_sag, study, solid_q))
         for h, p in plane.loaded_holes(geometry, loads[part]):
             q = study[f"{part} hole {h.name} peak"]
             nominal = plane.nominal_stress(h, p.magnitude, geometry.thickness)
@@ -266,7 +294,8 @@ def write_vtu(result, path) -> Path:
 def summary(data: dict) -> dict:
     """JSON-ready summary of continuum_verification's result (no meshes)."""
     return {"pose": data["pose"], "frame_fos": data["frame_fos"], "stations": data["stations"],
-            "holes": data["holes"], "bone_sag": data["sag"], "notes": data["notes"], "loads": {p: pl.to_dict() for p, pl in data["loads"].items()},
+            "holes": data["holes"], "bone_sag": data["sag"], "notes": data["notes"],
+            "loads": {p: pl.to_dict() for p, pl in data["loads"].items()},
             "reactions_N": {p: {k: {n: list(v) for n, v in r.items()} for k, r in d.items()}
                             for p, d in data["reactions"].items()},
             "studies": {p: s.to_dict() for p, s in data["studies"].items()}}
