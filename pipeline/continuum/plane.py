@@ -16,10 +16,12 @@ are thinner in reality: their stresses in this model scale by width / local thic
 hole Kt (a ratio of two stresses of the same model) does not depend on the thickness.
 
 Loads: pins and holes take a cosine ``BearingLoad``; the MCP clamp moment at A (the frame clamps A)
-enters as a uniform tangential shear on the A hole wall, scaled so its moment is exact on the
-meshed chords; the fingertip load at K is a uniform traction on the pad within ``TIP_PATCH`` mm of
-K. Supports: a ``PinnedHole`` at the part's proximal pin plus one ``PointSupport`` (y) at the back
-of the boss; the loads balance, so both reactions come out at round-off level (reported).
+enters as a ``HoleTorque``, a uniform tangential shear on the A hole wall, scaled so its moment is
+exact on the meshed chords; the fingertip load at K is a ``PatchForce`` on the pad within
+``TIP_PATCH`` mm of K (resultant exact, no moment about K). Loads that are frame round-off
+(``PartLoads.negligible``) are left out. Supports: a ``PinnedHole`` at the part's proximal pin
+plus one ``PointSupport`` (y) at the back of the boss; the loads balance, so both reactions come
+out at round-off level (reported).
 """
 
 from __future__ import annotations
@@ -35,20 +37,21 @@ from linkfinger.cad import solids, solids_sections
 from linkfinger.fea.continuum import (
     BearingLoad,
     Circle,
-    EdgeTraction,
+    HoleTorque,
     IsotropicMaterial,
+    PatchForce,
     PinnedHole,
     PointSupport,
     Refinement,
     mesh_polygon,
     solve_plane_stress,
 )
+from linkfinger.pipeline.errors import AnalysisError
 
 TIP_PATCH = 2.0  # mm: radius of the pad contact patch around K
 HOLE_REFINE_RATIO = 0.25  # mesh size at holes as a fraction of the global size
 HOLE_REFINE_RING = 1.0  # mm of fine mesh around each hole wall
 GRADING = 0.3
-MIN_LOAD_FRACTION = 1e-9  # loads below this fraction of the part's largest are dropped
 PEAK_RING = 0.5  # mm beyond the hole wall searched for its peak
 
 
@@ -91,7 +94,8 @@ def true_bearing_thickness(design, part: str, hole) -> float:
 def plane_geometry(design, part: str) -> PlaneGeometry:
     profile = solids_sections.side_profile(design, part)
     if len(profile.regions) != 1:
-        raise ValueError(f"part={part!r} is invalid for a plane model: its silhouette has {len(profile.regions)} pieces")
+        raise AnalysisError(f"the {part} side profile has {len(profile.regions)} pieces: "
+                            "no plane model of it can be built")
     region = profile.regions[0]
     outline = sg.Polygon(region.outer).exterior
     holes = []
@@ -102,7 +106,7 @@ def plane_geometry(design, part: str) -> PlaneGeometry:
     unmatched = [r for r in region.holes
                  if min(math.dist(r.mean(axis=0), h.center) for h in holes) > 0.05]
     if unmatched:
-        raise ValueError(f"the {part} silhouette has {len(unmatched)} hole(s) that match no CAD hole")
+        raise AnalysisError(f"the {part} side profile has {len(unmatched)} hole(s) that match no CAD hole")
     return PlaneGeometry(part, region.outer, tuple(holes), float(profile.thickness), float(region.area))
 
 
@@ -114,95 +118,22 @@ def mesh_part(geometry: PlaneGeometry, h: float) -> MeshTri:
                         refinements=refinements)
 
 
-def _chords_on_circle(mesh: MeshTri, center, radius):
-    facets = mesh.boundary_facets()
-    nodes = mesh.facets[:, facets]
-    c = np.asarray(center, dtype=float).reshape(2, 1)
-    d = np.linalg.norm(mesh.p[:, nodes.ravel()] - c, axis=0).reshape(nodes.shape)
-    on = np.all(np.abs(d - radius) <= 1e-4 * radius + 1e-9, axis=0)
-    return mesh.p[:, nodes[0, on]], mesh.p[:, nodes[1, on]]
-
-
-def wall_torque_traction(mesh: MeshTri, center, radius: float, moment: float, thickness: float):
-    """Tangential traction (callable) on the hole wall whose moment on the meshed chords is exactly M."""
-    a, b = _chords_on_circle(mesh, center, radius)
-    s, w = np.polynomial.legendre.leggauss(8)
-    s, w = 0.5 * (s + 1.0), 0.5 * w
-    x = a[:, :, None] + (b - a)[:, :, None] * s  # (2, n, q)
-    c = np.asarray(center, dtype=float).reshape(2, 1, 1)
-    lever = np.linalg.norm(x - c, axis=0)  # |x - c| x e_theta = |x - c|
-    length = np.linalg.norm(b - a, axis=0)
-    unit_moment = float(np.einsum("nq,q,n->", lever, w, length)) * thickness  # moment of tau = 1 MPa
-    tau = moment / unit_moment
-    cx, cy = center
-
-    def traction(xy):
-        dx, dy = xy[0] - cx, xy[1] - cy
-        r = np.hypot(dx, dy)
-        return tau * np.array([-dy / r, dx / r])
-
-    return traction
-
-
-def near_circle(center, radius: float):
-    """Selects the hole's wall edges by their midpoints, which sit up to the chord sag inside r."""
-    cx, cy = center
-    return lambda x: np.abs(np.hypot(x[0] - cx, x[1] - cy) - radius) < 0.05 * radius
-
-
-def patch_traction(mesh: MeshTri, point, force, patch: float, thickness: float):
-    """(where, traction) putting `force` on the boundary edges within `patch` mm of `point`.
-
-    The density is linear in the lever arm about the point, w = a + b m(x) with m = (x - point) x
-    force direction, chosen so that the resultant is the force and its moment about the point is
-    zero on the meshed edges: the patch of a curved, unsymmetrically meshed pad then carries the
-    frame's point load exactly, with no spurious moment for the supports to take.
-    """
-    px, py = point
-    fvec = np.asarray(force, dtype=float)
-    unit = fvec / np.linalg.norm(fvec)
-    where = lambda x: np.hypot(x[0] - px, x[1] - py) <= patch  # noqa: E731
-    facets = mesh.boundary_facets()
-    mid = mesh.p[:, mesh.facets[:, facets]].mean(axis=1)
-    chosen = facets[where(mid)]
-    if chosen.size == 0:
-        raise ValueError(f"tip patch at {tuple(point)} radius={patch} mm is invalid: no boundary edge lies within it")
-    a, b = mesh.p[:, mesh.facets[0, chosen]], mesh.p[:, mesh.facets[1, chosen]]
-    s, w = np.polynomial.legendre.leggauss(8)
-    s, w = 0.5 * (s + 1.0), 0.5 * w
-    x = a[:, :, None] + (b - a)[:, :, None] * s
-    lever = (x[0] - px) * unit[1] - (x[1] - py) * unit[0]
-    ds = np.linalg.norm(b - a, axis=0)[:, None] * w[None, :]
-    i0, i1, i2 = ds.sum(), (lever * ds).sum(), (lever * lever * ds).sum()
-    alpha, beta = np.linalg.solve([[i0, i1], [i1, i2]], [1.0, 0.0])
-
-    def traction(xy):
-        m = (xy[0] - px) * unit[1] - (xy[1] - py) * unit[0]
-        density = (alpha + beta * m) / thickness
-        return np.array([fvec[0] * density, fvec[1] * density])
-
-    return where, traction
-
-
-def part_model_loads(geometry: PlaneGeometry, loads, mesh: MeshTri, thickness: float):
-    """fea.continuum load objects for one part's PartLoads."""
-    largest = max(p.magnitude for p in loads.loads)
+def part_model_loads(geometry: PlaneGeometry, loads):
+    """fea.continuum load objects for one part's PartLoads (round-off loads left out)."""
     names = {h.name: h for h in geometry.holes}
     out = []
     for p in loads.loads:
-        if p.magnitude > MIN_LOAD_FRACTION * largest:
+        if not loads.negligible(p.magnitude):
             if p.name in names:
                 g = names[p.name]
                 out.append(BearingLoad(g.center, g.radius, p.magnitude, p.direction_deg))
             else:
-                where, traction = patch_traction(mesh, p.point, p.force, TIP_PATCH, thickness)
-                out.append(EdgeTraction(where, traction))
-        if abs(p.moment) > MIN_LOAD_FRACTION * largest * geometry.holes[0].radius:
-            if p.name not in names:
-                raise ValueError(f"moment at {p.name!r} is invalid for the plane model: it has no hole to carry it")
+                out.append(PatchForce(p.point, p.force, TIP_PATCH))
+        if p.name in names and not loads.negligible(p.moment, names[p.name].radius):
             g = names[p.name]
-            out.append(EdgeTraction(near_circle(g.center, g.radius),
-                                    wall_torque_traction(mesh, g.center, g.radius, p.moment, thickness)))
+            out.append(HoleTorque(g.center, g.radius, p.moment))
+        elif p.name not in names and not loads.negligible(p.moment, geometry.holes[0].radius):
+            raise AnalysisError(f"moment at {p.name!r} is invalid for the plane model: it has no hole to carry it")
     return out
 
 
@@ -215,8 +146,8 @@ def part_supports(geometry: PlaneGeometry, design):
 def solve_part(design, geometry: PlaneGeometry, loads, material: IsotropicMaterial, h: float):
     """Mesh at size h and solve; returns the PlaneStressResult."""
     mesh = mesh_part(geometry, h)
-    model_loads = part_model_loads(geometry, loads, mesh, geometry.thickness)
-    return solve_plane_stress(mesh, material, geometry.thickness, part_supports(geometry, design), model_loads)
+    return solve_plane_stress(mesh, material, geometry.thickness, part_supports(geometry, design),
+                              part_model_loads(geometry, loads))
 
 
 def nominal_stress(hole: HoleGeometry, force: float, thickness: float) -> float:
@@ -225,7 +156,6 @@ def nominal_stress(hole: HoleGeometry, force: float, thickness: float) -> float:
 
 
 def loaded_holes(geometry, loads):
-    """(HoleGeometry, PointLoad) of every hole carrying more than 1e-6 of the part's largest load."""
-    largest = max(p.magnitude for p in loads.loads)
-    names = {p.name: p for p in loads.loads if p.magnitude > 1e-6 * largest}
+    """(HoleGeometry, PointLoad) of every hole whose force is not round-off (``PartLoads.negligible``)."""
+    names = {p.name: p for p in loads.loads if not loads.negligible(p.magnitude)}
     return [(h, names[h.name]) for h in geometry.holes if h.name in names]
