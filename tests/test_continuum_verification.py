@@ -249,3 +249,25 @@ def test_deep_bone_coarse_3d_level_is_held_by_its_support_patch():
         scale = max(frame[(s.x, fib)]["von_mises_tapered"] for fib in ("top", "bottom"))
         v3 = values[f"proximal {s.label} {s.fibre}"]
         assert abs(v3 - frame[(s.x, s.fibre)]["von_mises_tapered"]) / scale < 0.10, s
+
+
+def test_solid_levels_coarsen_only_parts_too_big_for_the_dof_budget():
+    """The default proximal keeps the documented levels, and the DOF-per-volume constant of the
+    estimate is its finest mesh's (TetGen at 1.5 mm); a 1000 mm proximal (23 times the volume) gets
+    all three levels coarsened by one factor, so that their ratios stay and the estimated finest
+    DOF is the budget."""
+    from linkfinger.cad.solids import build_part
+    from linkfinger.fea.continuum import p2_basis
+    from linkfinger.pipeline.continuum import solid
+
+    design = load_config().design
+    assert cv.solid_levels(design, "proximal") == cv.SOLID_LEVELS_H
+    h = cv.SOLID_LEVELS_H[-1]
+    dofs = 3 * p2_basis(solid.mesh_solid(design, "proximal", h)).N
+    assert cv.SOLID_DOFS_PER_VOLUME * build_part(design, "proximal").volume() / h**3 == pytest.approx(dofs, rel=0.01)
+    big = load_config(overrides=["linkage.AB=1000"]).design
+    levels = np.array(cv.solid_levels(big, "proximal"))
+    np.testing.assert_allclose(levels / levels[-1], np.array(cv.SOLID_LEVELS_H) / h, rtol=1e-12)
+    assert levels[-1] > 2.5 * h
+    estimate = cv.SOLID_DOFS_PER_VOLUME * build_part(big, "proximal").volume() / levels[-1] ** 3
+    assert estimate == pytest.approx(cv.MAX_SOLID_DOFS, rel=1e-9)

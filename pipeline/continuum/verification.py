@@ -23,6 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
+from linkfinger.cad.solids import build_part
 from linkfinger.cad.solids_profiles import PART_NAMES
 from linkfinger.fea.continuum.vtu import vtu_bytes
 from linkfinger.fea.convergence import representative_h, run_study
@@ -40,6 +41,15 @@ H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
 # 0.905, 0.721, 0.573 mm (ratios 1.255, 1.258) and the levels take ~4, 9 and 24 s. Beyond: 1.2 mm
 # gives 354k DOF in 51 s and agrees with the finest level here to 0.15 % at every station.
 SOLID_LEVELS_H = (4.0, 2.0, 1.5)
+# A bigger part gets the same levels coarsened by one factor, so that its finest level stays near
+# this many DOF (estimated from its volume): the levels above put 201,576 DOF in the default
+# proximal (8,332 mm^3), 81.6 DOF per mm^3 / h^3, and the verification peaks at 3.5 GB resident.
+# Unscaled, linkage.AB = 1000 mm (190,645 mm^3, ~4.6M DOF at 1.5 mm) ran out of the 23 GB of these
+# machines and parts.width = 60 mm took 270 s. Scaled, AB = 1000 mm meshes at 10.6, 5.3 and 4.0 mm
+# into 356k, 373k and 472k DOF (its long surface, not its volume, sets the mesh there) and peaks
+# at 7.1 GB; width = 60 mm at 5.9, 3.0 and 2.2 mm into 125k, 181k and 283k DOF.
+MAX_SOLID_DOFS = 250_000
+SOLID_DOFS_PER_VOLUME = 81.6  # P2 DOF per (part volume / maximum edge^3)
 SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
 # stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
@@ -118,11 +128,22 @@ def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[
     return values, peaks
 
 
-def solid_study(config, part: str, loads, stations, levels_h=SOLID_LEVELS_H, progress: bool = False, bone=None):
+def solid_levels(design, part: str, levels_h=SOLID_LEVELS_H) -> tuple[float, ...]:
+    """The 3D study's maximum edges (mm): ``levels_h``, all coarsened by one factor when the finest
+    would put more than MAX_SOLID_DOFS into the part (estimated from its volume)."""
+    volume = build_part(design, part).volume()
+    estimate = SOLID_DOFS_PER_VOLUME * volume / levels_h[-1] ** 3
+    factor = max(1.0, (estimate / MAX_SOLID_DOFS) ** (1.0 / 3.0))
+    return tuple(h * factor for h in levels_h)
+
+
+def solid_study(config, part: str, loads, stations, levels_h=None, progress: bool = False, bone=None):
     """Mesh study of the part's 3D model; returns (StudyResult, finest result).
 
-    TetGen re-meshes every level (no nesting), so h is Celik's representative size of each mesh
-    and the ratio is not constant; station values use the REMESH_NOISE floor like the 2D study."""
+    ``levels_h``: TetGen maximum edges, coarse to fine (default: ``solid_levels``). TetGen re-meshes
+    every level (no nesting), so h is Celik's representative size of each mesh and the ratio is not
+    constant; station values use the REMESH_NOISE floor like the 2D study."""
+    levels_h = solid_levels(config.design, part) if levels_h is None else levels_h
     geometry = plane.plane_geometry(config.design, part)
     material = part_material(config)
 
