@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -38,6 +38,9 @@ class BatchResult:
     reactivated: np.ndarray         # (P, na) bool: went slack, then taut again
     inactive_rotations: list[str]
     condensed_chains: int
+    load_beam: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))   # (nl,) member point loads
+    load_at: np.ndarray = field(default_factory=lambda: np.zeros(0))                 # (nl,) mm from the start
+    load_local: np.ndarray = None    # (P, nl, 3) px, py, mz in the beam's axes at each pose
 
     def __repr__(self):
         return (f"BatchResult({self.poses} poses, {len(self.node_names)} nodes, {len(self.beam_names)} beams, "
@@ -82,6 +85,12 @@ class BatchResult:
         x = self._stations(self.beam_names[i], stations, self.beam_length[:, i])
         end = self.beam_end_local[:, i].T[:, :, None]       # (6, P, 1): each end force broadcasts over stations
         n, v, m = el.internal_forces_along(end, x, np.zeros(0), np.zeros((0, 3)))
+        for q in np.flatnonzero(self.load_beam == i):        # member point loads: jumps past each load
+            passed = (self.load_at[q] <= x).astype(float)
+            px, py, mz = (self.load_local[:, q, k, None] for k in range(3))
+            n -= passed * px
+            v += passed * py
+            m += passed * ((x - self.load_at[q]) * py - mz)
         return MemberForces(x, n, v, m)
 
     def _stations(self, element, stations, length):
@@ -100,10 +109,12 @@ class BatchResult:
         if not isinstance(p, (int, np.integer)) or not -self.poses <= p < self.poses:
             raise FrameInputError(f"pose = {p!r} must be an integer in [0, {self.poses - 1}]")
         fx, fy, mz = map(float, self.equilibrium_sums[p])
+        beam_loads = {int(i): (self.load_at[self.load_beam == i], self.load_local[p][self.load_beam == i])
+                      for i in np.unique(self.load_beam)}
         return FrameResult(
             node_names=self.node_names, displacement_array=self.displacements[p], reaction_array=self.reactions[p],
             supported=self.supported, beam_names=self.beam_names, beam_end_local=self.beam_end_local[p],
-            beam_length=self.beam_length[p], beam_loads={}, axial_names=self.axial_names,
+            beam_length=self.beam_length[p], beam_loads=beam_loads, axial_names=self.axial_names,
             axial_kind=self.axial_kind, axial_force=self.axial_force[p], axial_elongation=self.axial_elongation[p],
             axial_length=self.axial_length[p], slack=self.slack[p],
             equilibrium=Equilibrium(fx, fy, mz, float(self.equilibrium_residual[p])),
@@ -114,19 +125,21 @@ class BatchResult:
 
 def stack_poses(frames) -> tuple[np.ndarray, np.ndarray]:
     """(xy (P, n, 2), nodal_forces (P, n, 3)) of frames that share one topology (same node and
-    element names in the same order), ready for ``solve_batch(frames[0], *stack_poses(frames))``."""
+    element names in the same order, same member point loads), ready for
+    ``solve_batch(frames[0], *stack_poses(frames))``."""
     frames = list(frames)
     if not frames:
         raise FrameInputError("frames is empty: need at least one Frame")
-    nodes, members = list(frames[0].nodes), list(frames[0].members)
+    nodes, members, member_loads = list(frames[0].nodes), list(frames[0].members), frames[0].member_loads
     index = {name: i for i, name in enumerate(nodes)}
     xy = np.empty((len(frames), len(nodes), 2))
     forces = np.zeros((len(frames), len(nodes), 3))
     for p, frame in enumerate(frames):
         if list(frame.nodes) != nodes or list(frame.members) != members:
             raise FrameInputError(f"frames[{p}] has other nodes or elements than frames[0]: one topology is needed")
-        if frame.member_loads:
-            raise NotImplementedError(f"frames[{p}] has member point loads: solve_batch takes nodal loads only")
+        if frame.member_loads != member_loads:
+            raise FrameInputError(f"frames[{p}] has other member point loads than frames[0]: solve_batch applies "
+                                  "the template's member loads at every pose")
         xy[p] = [(node.x, node.y) for node in frame.nodes.values()]
         for load in frame.nodal_loads:
             forces[p, index[load.node]] += (load.fx, load.fy, load.mz)

@@ -166,3 +166,112 @@ def internal_forces_along(end_local, x, load_positions, load_local, side="right"
         v += w @ loads[:, 1]
         m += (w * (x[:, None] - a[None, :])) @ loads[:, 1] - w @ loads[:, 2]
     return n, v, m
+
+
+# ---------------------------------------------------------------------------------------
+# Deformation ("cantilever") form, used by the frame solver (fea.frame)
+# ---------------------------------------------------------------------------------------
+# A two-node flexural element from node a to node b is described by its CANTILEVER flexibility
+# C (3x3, global axes): clamped at a, a wrench W = (Fx, Fy, M) at b gives b the displacement
+# d = C W relative to the rigid motion of a, i.e. d = u_b - G u_a with
+#     G = [[1, 0, -dy], [0, 1, dx], [0, 0, 1]],  (dx, dy) = r_b - r_a.
+# The element's nodal forces are B^T k d with B = [-G, I] and k = C^-1: they balance exactly
+# (forces and moments) whatever d is, and a rigid motion gives d = 0 exactly.  Forming d from
+# the displacements in extended precision (the only cancellation there is) makes the element
+# forces accurate to round-off of the element's OWN forces, however finely a member is meshed:
+# that is what lets the solver iterate on the exact element equations (fea.frame.linalg).  A
+# chain of elements is again a cantilever whose C is a sum of positive, transported element
+# flexibilities (fea.frame.chains), so a whole member, straight or curved, is one element.
+
+
+def cantilever_local(EA, EI, kGA, L):
+    """Local cantilever flexibility terms (axial, transverse, coupling, rotation), each (...,).
+
+    Exact for an unloaded Timoshenko span (kGA = inf: Euler-Bernoulli): a wrench (N, V, M) at the
+    free end gives u = N L/EA, v = V (L^3/3EI + L/kGA) + M L^2/2EI, rz = V L^2/2EI + M L/EI.
+    """
+    return L / EA, L**3 / (3.0 * EI) + L / kGA, L * L / (2.0 * EI), L / EI
+
+
+def stiffness_local(EA, EI, kGA, L):
+    """Inverse of :func:`cantilever_local`: (EA/L, 12EI/(L^3(1+phi)), -6EI/(L^2(1+phi)),
+    EI(4+phi)/(L(1+phi))), the exact Timoshenko stiffness of the end b with a clamped."""
+    phi = 12.0 * EI / (kGA * L * L)
+    b = EI / (L**3 * (1.0 + phi))
+    return EA / L, 12.0 * b, -6.0 * b * L, (4.0 + phi) * b * L * L
+
+
+def rotate_sym(terms, cos, sin):
+    """Global (..., 3, 3) symmetric matrix from local terms (xx, yy, y-rz, rz-rz) of a member whose
+    local x axis is (cos, sin) (local y: x turned +90 degrees)."""
+    axial, trans, coupling, rot = terms
+    out = np.empty(np.shape(cos) + (3, 3))
+    cc, ss, cs = cos * cos, sin * sin, cos * sin
+    out[..., 0, 0] = axial * cc + trans * ss
+    out[..., 1, 1] = axial * ss + trans * cc
+    out[..., 0, 1] = out[..., 1, 0] = (axial - trans) * cs
+    out[..., 0, 2] = out[..., 2, 0] = -sin * coupling
+    out[..., 1, 2] = out[..., 2, 1] = cos * coupling
+    out[..., 2, 2] = rot
+    return out
+
+
+def transport_flexibility(C, hx, hy):
+    """H^T C H for the wrench transport H = I + e_rz h'^T, h' = (-hy, hx, 0): the flexibility C
+    (at a point Q) seen at a point b with r_b - r_Q = (hx, hy).  Every term is the flexibility of
+    the same material seen through a lever arm; summing them over elements is exact."""
+    col = C[..., :, 2]                                   # C e_rz
+    h = np.stack([-hy, hx, np.zeros_like(hx)], axis=-1)
+    out = C + h[..., :, None] * col[..., None, :] + col[..., :, None] * h[..., None, :]
+    out += C[..., 2, 2][..., None, None] * h[..., :, None] * h[..., None, :]
+    return out
+
+
+def wrench_at(W, hx, hy):
+    """Wrench W at b moved to a point Q with r_b - r_Q = (hx, hy): same force, M + h x F."""
+    out = W.copy()
+    out[..., 2] += hx * W[..., 1] - hy * W[..., 0]
+    return out
+
+
+def release_projection(k, dx, dy, release):
+    """Stiffness (..., 3, 3) with the released end rotations free, and the pieces for loads.
+
+    A release at b frees the direction e_rz of d, one at a the direction g = (-dy, dx, 1) (the
+    rotation of a moves b by g).  k_rel = k - kV (V^T k V)^-1 V^T k (exact static condensation:
+    a beam released at one end keeps 3EI/L at the other).  Returns (k_rel, kV, S^-1) with the
+    unreleased columns of V zero (S^-1 then acts as the identity on them)."""
+    shape = k.shape[:-2]
+    V = np.zeros(shape + (3, 2))
+    V[..., 2, 0] = release[..., 1]
+    V[..., 0, 1] = -dy * release[..., 0]
+    V[..., 1, 1] = dx * release[..., 0]
+    V[..., 2, 1] = release[..., 0]
+    kV = k @ V
+    S = np.swapaxes(V, -1, -2) @ kV
+    both = release[..., 0] & release[..., 1]
+    S[..., 0, 0] = np.where(release[..., 1], S[..., 0, 0], 1.0)
+    S[..., 1, 1] = np.where(release[..., 0], S[..., 1, 1], 1.0)
+    S[..., 0, 1] = np.where(both, S[..., 0, 1], 0.0)
+    S[..., 1, 0] = np.where(both, S[..., 1, 0], 0.0)
+    det = S[..., 0, 0] * S[..., 1, 1] - S[..., 0, 1] * S[..., 1, 0]
+    S_inv = np.empty_like(S)
+    S_inv[..., 0, 0], S_inv[..., 1, 1] = S[..., 1, 1] / det, S[..., 0, 0] / det
+    S_inv[..., 0, 1], S_inv[..., 1, 0] = -S[..., 0, 1] / det, -S[..., 1, 0] / det
+    k_rel = k - kV @ S_inv @ np.swapaxes(kV, -1, -2)
+    return k_rel, kV, S_inv
+
+
+def deformation_matrix(k, dx, dy):
+    """The 6x6 global stiffness B^T k B (..., 6, 6) of a flexural element, B = [-G, I]."""
+    g = np.stack([-dy, dx], axis=-1)
+    kG = k.copy()
+    kG[..., :, 2] += (k[..., :, :2] @ g[..., :, None])[..., 0]       # k G
+    top = kG.copy()
+    top[..., 2, :] += (g[..., None, :] @ kG[..., :2, :])[..., 0, :]   # G^T k G
+    out = np.empty(k.shape[:-2] + (6, 6))
+    out[..., :3, :3] = top
+    out[..., :3, 3:] = -np.swapaxes(kG, -1, -2)
+    out[..., 3:, :3] = -kG
+    out[..., 3:, 3:] = k
+    return out

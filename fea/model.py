@@ -292,11 +292,14 @@ class CompiledFrame:
     axial_names: list[str]
     axial_kind: list[str]
     axial_nodes: np.ndarray     # (na, 2) int
-    axial_k: np.ndarray         # EA/L or spring k
+    axial_k: np.ndarray         # EA/L or spring k (at the frame's own geometry)
     axial_n0: np.ndarray        # pretension / preload
     load_beam: np.ndarray       # (nl,) beam index of each member point load
     load_at: np.ndarray
-    load_local: np.ndarray      # (nl, 3) px, py, mz in the beam's local axes
+    load_local: np.ndarray      # (nl, 3) px, py, mz in the beam's local axes (own geometry)
+    axial_EA: np.ndarray = None     # (na,) EA of trusses and strings, NaN for springs
+    load_components: np.ndarray = None  # (nl, 3) fx, fy, mz as given (in ``load_is_global`` axes)
+    load_is_global: np.ndarray = None   # (nl,) bool: fx, fy in global axes (else local)
 
     @staticmethod
     def geometry(xy, nodes):
@@ -337,10 +340,10 @@ class CompiledFrame:
         axial_nodes = np.array([[index[m.start], index[m.end]] for m in axial], dtype=int).reshape(-1, 2)
         axial_length, _, _ = cls.geometry(xy, axial_nodes)
 
-        def axial_stiffness(m, length):
-            if m.kind == "spring":
-                return m.stiffness
-            return material_moduli(m.material, m.name)[0] * cls._area(m.section, m.name) / length
+        axial_EA = np.array([math.nan if m.kind == "spring" else
+                             material_moduli(m.material, m.name)[0] * cls._area(m.section, m.name) for m in axial],
+                            dtype=float)
+        axial_spring = np.array([m.stiffness for m in axial], dtype=float)
 
         beam_length, cos, sin = cls.geometry(xy, beam_nodes)
         load_beam = np.array([beam_index[q.element] for q in frame.member_loads], dtype=int)
@@ -356,10 +359,13 @@ class CompiledFrame:
             beam_EA=beam_props[:, 0], beam_EI=beam_props[:, 1], beam_kGA=beam_props[:, 2],
             beam_release=cls._releases(beams),
             axial_names=[m.name for m in axial], axial_kind=[m.kind for m in axial], axial_nodes=axial_nodes,
-            axial_k=np.array([axial_stiffness(m, L) for m, L in zip(axial, axial_length)], dtype=float),
+            axial_k=np.where(np.isnan(axial_EA), axial_spring, axial_EA / axial_length),
             axial_n0=np.array([m.initial_force for m in axial], dtype=float),
             load_beam=load_beam, load_at=np.array([q.at for q in frame.member_loads], dtype=float),
             load_local=np.stack([px, py, mz], axis=1) if len(mz) else np.zeros((0, 3)),
+            axial_EA=axial_EA,
+            load_components=np.concatenate([load_global, mz[:, None]], axis=1),
+            load_is_global=is_global,
         )
 
     @staticmethod

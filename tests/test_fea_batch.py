@@ -1,6 +1,8 @@
 """fea.batch.solve_batch against solve(frame) of each pose built on its own, and closed forms."""
 
+import copy
 import math
+from dataclasses import replace
 from types import SimpleNamespace
 
 import numpy as np
@@ -86,7 +88,7 @@ def _chain_truss(xy, tip_force, segments=6):
     return f
 
 
-def test_condensed_chains_match_single_solves_and_bent_chains_fall_back():
+def test_condensed_chains_match_single_solves_straight_and_bent():
     rng = np.random.default_rng(2)
     count, segments = 10, 6
     ends = np.array([[0.0, 0.0], [100.0, 0.0], [0.0, -60.0]]) + rng.uniform(-10, 10, (count, 3, 2))
@@ -98,9 +100,14 @@ def test_condensed_chains_match_single_solves_and_bent_chains_fall_back():
     _assert_matches(batch, frames)
     bent = xy.copy()
     bent[3, 3] += (0.0, 1.0)          # one interior node off the line at pose 3
-    unbent = solve_batch(frames[0], bent, forces)
-    assert unbent.condensed_chains == 0
-    _close(unbent.displacements[[0, 5]], batch.displacements[[0, 5]], "fallback keeps the other poses")
+    kinked = solve_batch(frames[0], bent, forces)
+    assert kinked.condensed_chains == 1   # a bent chain is condensed too (flexibility form)
+    _close(kinked.displacements[[0, 5]], batch.displacements[[0, 5]], "the other poses are unchanged")
+    moved = copy.deepcopy(frames[3])
+    name = list(moved.nodes)[3]
+    moved.nodes[name] = replace(moved.nodes[name], x=bent[3, 3, 0], y=bent[3, 3, 1])
+    _assert_matches(solve_batch(frames[0], bent[3:4], forces[3:4]), [moved])
+    assert not np.allclose(kinked.displacements[3], batch.displacements[3], rtol=1e-3)
 
 
 def test_symmetric_two_bar_truss_matches_closed_form():
@@ -195,9 +202,37 @@ def test_bad_input_is_named():
     same[2, 1] = same[2, 0]
     with pytest.raises(FrameInputError, match="element 'AB' has zero length at pose 2"):
         solve_batch(f, same, forces)
-    f.add_member_load("BD", 5.0, fy=-1.0)
-    with pytest.raises(NotImplementedError, match="member point load"):
-        solve_batch(f, xy, forces)
+    f.add_member_load("BD", 25.0, fy=-1.0)
+    short = xy.copy()
+    short[1, 3] = short[1, 1] + 0.5 * (short[1, 3] - short[1, 1])     # BD shorter than 25 mm at pose 1
+    with pytest.raises(FrameInputError, match=r"^pose 1: at = 25 of load on 'BD' must be in \[0, "):
+        solve_batch(f, short, forces)
+
+
+@pytest.mark.parametrize("axes", ["global", "local"])
+def test_member_point_loads_act_at_every_pose(axes):
+    """The template's member loads at every pose equal single solves of each pose with those loads
+    (a global-axis load keeps its direction, a local one turns with its beam)."""
+    rng = np.random.default_rng(5)
+    xy, forces = _pinned_arm_poses(rng, 8)
+    frames = []
+    for p in range(len(xy)):
+        frame = _pinned_arm(xy[p], forces[p, 3])
+        frame.add_member_load("BD", 12.0, fx=4.0, fy=-9.0, mz=30.0, axes=axes)
+        frame.add_member_load("AB", 25.0, fy=6.0, axes=axes)
+        frames.append(frame)
+    batch = solve_batch(frames[0], *stack_poses(frames))
+    _assert_matches(batch, frames)
+    stations = np.array([0.0, 11.9, 12.0, 25.0])
+    along = batch.member_forces("BD", stations)
+    for p, frame in enumerate(frames):
+        single = solve(frame).member_forces("BD", stations)
+        for got, want in ((along.N, single.N), (along.V, single.V), (along.M, single.M)):
+            _close(got[p], want, f"member forces with a member load, pose {p}")
+        assert batch.pose(p).member_forces("BD", stations).M == pytest.approx(single.M, rel=1e-10, abs=1e-9)
+    frames[2].add_member_load("AB", 5.0, fy=1.0)
+    with pytest.raises(FrameInputError, match=r"frames\[2\] has other member point loads"):
+        stack_poses(frames)
 
 
 def test_finger_frame_poses_match_single_solves():

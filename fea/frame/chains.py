@@ -1,0 +1,167 @@
+"""Exact condensation of beam chains in flexibility form.
+
+A chain is a run of beam elements joined end to end at nodes that carry nothing else: two beams,
+no support, no load (at any pose), no release there, no member load on either beam.  Geometry and
+sections are free: the run may be straight or curved, uniform or stepped, Euler or Timoshenko.
+
+Why it is exact: clamp the chain at its first node a and load its last node b with a wrench W.
+Statics gives the wrench at every interior cut, W_j = H_j W (same force, moment moved by the lever
+arm), and each element j then deforms by its own cantilever flexibility C_j (fea.elements).
+Carried rigidly to b, the deformations add up to d = F W with
+
+    F = sum_j H_j^T C_j H_j,
+
+a sum of positive (semi-)definite terms: nothing cancels, however many elements the chain has.
+So the chain IS one element between a and b, with k = F^-1, and after the solve every interior
+quantity follows from the same sums: the cut wrenches by statics, the interior displacements as
+the rigid motion of a plus the carried deformations of the elements before the node.  The
+assembled stiffness of a finely meshed member, by contrast, has a condition number ~ N^4 and its
+rigid-body null space broken at round-off (the reason fine meshes lose every digit in peers).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import depth_first_order
+
+from linkfinger.fea import elements as el
+
+
+class ChainTopology:
+    """Which beams form chains, in traversal order (the same at every pose).
+
+    ``order`` lists the chain beams chain by chain from end a to end b; ``flip[j]`` is True when
+    beam ``order[j]`` is traversed from its end node to its start node; ``exit[j]`` is the node
+    the traversal reaches at the end of element j (the last one of a chain is b); ``start[c]``
+    indexes the first element of chain c in ``order``.
+    """
+
+    def __init__(self, n_nodes, beam_nodes, axial_nodes, fixed, loaded_node, loaded_beam, release, enabled):
+        nb = len(beam_nodes)
+        self.in_chain = np.zeros(nb, dtype=bool)
+        self.interior = np.zeros(n_nodes, dtype=bool)
+        self.count = 0
+        self.order = self.flip = self.exit = np.zeros(0, dtype=int)
+        self.start = np.zeros(1, dtype=int)
+        self.ends = np.zeros((0, 2), dtype=int)
+        self.release = np.zeros((0, 2), dtype=bool)
+        if not enabled or nb < 2:
+            return
+        incident = beam_nodes.ravel()
+        beam_degree = np.bincount(incident, minlength=n_nodes)
+        degree = beam_degree + np.bincount(axial_nodes.ravel(), minlength=n_nodes)
+        candidate = (degree == 2) & (beam_degree == 2) & ~fixed.any(axis=1) & ~loaded_node
+        # the two beam incidences of each candidate node, and whether either forbids a chain there
+        by_node = np.argsort(incident, kind="stable")
+        first = np.searchsorted(incident[by_node], np.arange(n_nodes))
+        nodes = np.flatnonzero(candidate)
+        ia, ib = by_node[first[nodes]], by_node[first[nodes] + 1]
+        ba, bb = ia // 2, ib // 2
+        released = release.ravel()
+        keep = ~loaded_beam[ba] & ~loaded_beam[bb] & ~released[ia] & ~released[ib] & (ba != bb)
+        nodes, ba, bb = nodes[keep], ba[keep], bb[keep]
+        if nodes.size == 0:
+            return
+        # a chain is a path in the graph "beam - interior node - beam"; a depth-first walk from
+        # one end beam of every path (a beam with one link) lists each path in order.  Closed
+        # rings have no end beam and stay unchained.
+        links = np.bincount(np.concatenate([ba, bb]), minlength=nb)
+        ends = np.flatnonzero(links == 1)
+        source = nb
+        rows = np.concatenate([ba, np.full(ends.size, source)])
+        cols = np.concatenate([bb, ends])
+        graph = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(nb + 1, nb + 1))
+        walk, pred = depth_first_order(graph, source, directed=False, return_predecessors=True)
+        walk = walk[1:]
+        # both end beams of a path hang from the source, but the walk enters each path once (at
+        # whichever end comes first) and never revisits a beam: a new chain starts where the
+        # walk leaves the source again
+        new_chain = pred[walk] == source
+        chain_of = np.cumsum(new_chain) - 1
+        self.in_chain[walk] = True
+        counts = np.bincount(chain_of)
+        self.count = counts.size
+        self.start = np.concatenate([[0], np.cumsum(counts)])
+        self.order = walk
+        self.chain_of = chain_of
+        # entry/exit node of every chain beam from the interior node linking it to its predecessor
+        entry = np.full(nb, -1)
+        exit_ = np.full(nb, -1)
+        forward = pred[bb] == ba        # the walk went ba -> bb through that node
+        entry[np.where(forward, bb, ba)] = nodes
+        exit_[np.where(forward, ba, bb)] = nodes
+        start_node, end_node = beam_nodes[walk, 0], beam_nodes[walk, 1]
+        e_entry, e_exit = entry[walk], exit_[walk]
+        first_el = new_chain
+        e_entry = np.where(first_el, np.where(start_node == e_exit, end_node, start_node), e_entry)
+        last_el = np.r_[new_chain[1:], True]
+        e_exit = np.where(last_el, np.where(start_node == e_entry, end_node, start_node), e_exit)
+        self.flip = e_entry != start_node
+        self.exit = e_exit
+        self.ends = np.stack([e_entry[self.start[:-1]], e_exit[self.start[1:] - 1]], axis=1)
+        self.interior[nodes] = True
+        rel_first = release[walk[self.start[:-1]]]
+        rel_last = release[walk[self.start[1:] - 1]]
+        f_first, f_last = self.flip[self.start[:-1]], self.flip[self.start[1:] - 1]
+        self.release = np.stack([np.where(f_first, rel_first[:, 1], rel_first[:, 0]),
+                                 np.where(f_last, rel_last[:, 0], rel_last[:, 1])], axis=1)
+        self.interior_nodes = e_exit[~last_el]            # every exit but a chain's last is interior
+        self.interior_position = np.flatnonzero(~last_el)
+
+
+class ChainElements:
+    """The chains of a :class:`ChainTopology` at P poses: one cantilever flexibility each."""
+
+    def __init__(self, topo: ChainTopology, xy, flex_local, cos, sin):
+        """flex_local: the beams' local cantilever terms (4 arrays (P, nb)); cos, sin (P, nb)."""
+        self.topo = topo
+        order = topo.order
+        q = xy[:, topo.exit]                                  # (P, nce, 2) traversal end of each element
+        a = xy[:, topo.ends[:, 0]]
+        b = xy[:, topo.ends[:, 1]]
+        self.dx, self.dy = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
+        chain = topo.chain_of
+        h = b[:, chain] - q                                   # lever arm from each element end to b
+        terms = tuple(t[:, order] for t in flex_local)
+        sign = np.where(topo.flip, -1.0, 1.0)
+        self.C = el.rotate_sym(terms, sign * cos[:, order], sign * sin[:, order])   # traversal axes
+        self.h = h
+        self.q_rel = q - a[:, chain]                          # element ends relative to a
+        carried = el.transport_flexibility(self.C, h[..., 0], h[..., 1])
+        self.F = np.add.reduceat(carried, topo.start[:-1], axis=1)   # (P, count, 3, 3)
+        self.k = np.linalg.inv(self.F)
+
+    def recover(self, u, W, d0):
+        """Interior node displacements (written into u (P, n, 3)) and the wrenches at both ends of
+        every chain element (global), from the chain-end wrench W (P, count, 3) the node b exerts
+        on the chain and d0 = u_b - G u_a formed with the node rotations."""
+        topo = self.topo
+        chain = topo.chain_of
+        # a released end: the chain's own end rotation follows from d = F W (its other parts are
+        # the nodes' displacements)
+        d = (self.F @ W[..., None])[..., 0]
+        delta = d - d0
+        g2 = self.dx**2 + self.dy**2
+        beta = np.where(topo.release[:, 0], -(delta[..., 0] * -self.dy + delta[..., 1] * self.dx) / g2, 0.0)
+        ua = u[:, topo.ends[:, 0]].copy()
+        ua[..., 2] += beta                                    # rotation of the chain at a
+        cut = el.wrench_at(W[:, chain], self.h[..., 0], self.h[..., 1])          # at each element end
+        step = (self.C @ cut[..., None])[..., 0]              # element deformations
+        x, y = self.q_rel[..., 0], self.q_rel[..., 1]
+        sums = np.stack([step[..., 0] + step[..., 2] * y, step[..., 1] - step[..., 2] * x, step[..., 2]], axis=-1)
+        total = np.cumsum(sums.astype(np.longdouble), axis=1)
+        before = np.concatenate([np.zeros_like(total[:, :1]), total], axis=1)[:, topo.start[:-1]]
+        total = (total - before[:, chain]).astype(float)
+        rot = total[..., 2]
+        ua_c = ua[:, chain]
+        moved = np.stack([ua_c[..., 0] - ua_c[..., 2] * y + total[..., 0] - y * rot,
+                          ua_c[..., 1] + ua_c[..., 2] * x + total[..., 1] + x * rot,
+                          ua_c[..., 2] + rot], axis=-1)
+        u[:, topo.interior_nodes] = moved[:, topo.interior_position]
+        # element end wrenches: the traversal start carries minus the previous cut's wrench
+        at_a = el.wrench_at(W, self.dx, self.dy)
+        prev = np.empty_like(cut)
+        prev[:, 1:] = cut[:, :-1]
+        prev[:, topo.start[:-1]] = at_a
+        return -prev, cut

@@ -1,0 +1,273 @@
+"""ONE linear static solve of P poses of one frame topology (a single solve is P = 1).
+
+The steps, each a function or class of this package:
+
+1. validate            options, geometry of every pose, member-load positions  (``validate``)
+2. element matrices    beams in deformation form with member point loads and releases, axial
+                       members                                                 (members.py)
+3. chain condensation  runs of beams become one exact element each             (chains.py)
+4. DOF numbering       free DOFs, rotations no element holds, loaded pins      (linalg.System)
+5. assembly            dense stacked or sparse block-diagonal                  (linalg.System)
+6. factorisation       Jacobi-scaled LU as preconditioner; mechanism check on the kinematics
+                       (mechanism.py); refinement / CG on the exact element equations
+7. active set          tension-only strings, per pose, re-solving only the poses that changed
+8. recovery            reactions, element end forces, chain interiors          (``recover``)
+9. equilibrium         resultant of reactions and loads per pose               (``equilibrium``)
+
+Why the answer is exact however a member is meshed: see fea.frame.chains (condensation in
+flexibility form) and fea.frame.linalg (iteration on the element equations).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from linkfinger.fea.errors import EquilibriumError, FrameInputError, MechanismError, StringIterationError
+from linkfinger.fea.frame.chains import ChainTopology
+from linkfinger.fea.frame.linalg import System
+from linkfinger.fea.frame.mechanism import DIRECTION_WORDS, Kinematics
+from linkfinger.fea.frame.members import AxialElements, FlexuralElements
+from linkfinger.fea.model import DOF_NAMES
+from linkfinger.fea.results import Conditioning
+
+
+@dataclass
+class Options:
+    condense_chains: bool = True
+    refinement_steps: int = 2
+    max_string_iterations: int | None = None
+    equilibrium_tol: float = 1e-9
+    estimate_condition: bool = False
+
+
+def check_options(refinement_steps, max_string_iterations, equilibrium_tol) -> None:
+    """The options every frame solve takes, each refused with a one-line message when out of range."""
+    if not isinstance(refinement_steps, int) or not 0 <= refinement_steps <= 10:
+        raise FrameInputError(f"refinement_steps = {refinement_steps!r} must be an integer in [0, 10]")
+    if max_string_iterations is not None and (not isinstance(max_string_iterations, int) or max_string_iterations < 1):
+        raise FrameInputError(f"max_string_iterations = {max_string_iterations!r} must be an integer >= 1")
+    if not (isinstance(equilibrium_tol, (int, float)) and equilibrium_tol > 0):
+        raise FrameInputError(f"equilibrium_tol = {equilibrium_tol!r} must be a number > 0")
+
+
+@dataclass
+class Solution:
+    """Every pose's results; arrays lead with the pose axis (conventions of fea.results)."""
+
+    displacements: np.ndarray       # (P, n, 3)
+    reactions: np.ndarray           # (P, n, 3)
+    beam_end_local: np.ndarray      # (P, nb, 6)
+    beam_length: np.ndarray         # (P, nb)
+    axial_force: np.ndarray         # (P, na)
+    axial_elongation: np.ndarray
+    axial_length: np.ndarray
+    slack: np.ndarray               # (P, na) bool
+    equilibrium_sums: np.ndarray    # (P, 3) fx, fy, mz about the origin
+    equilibrium_residual: np.ndarray  # (P,)
+    iterations: np.ndarray          # (P,)
+    reactivated: np.ndarray         # (P, na)
+    inactive_rotations: list
+    condensed_chains: int
+    conditioning: Conditioning | None
+    load_local: np.ndarray          # (P, nl, 3) member loads in their beam's axes
+
+
+def validate(cf, xy, where) -> None:
+    """Zero-length elements and member loads off their beam, at any pose."""
+    nodes = np.concatenate([cf.beam_nodes, cf.axial_nodes])
+    d = xy[:, nodes[:, 1]] - xy[:, nodes[:, 0]]
+    length = np.hypot(d[..., 0], d[..., 1])
+    limit = 1e-12 * np.maximum(1.0, np.abs(xy[:, nodes[:, 0]]).max(axis=-1))
+    short = np.argwhere(length <= limit)
+    if short.size:
+        p, e = short[0]
+        names = cf.beam_names + cf.axial_names
+        raise FrameInputError(f"{where(p)}element '{names[e]}' has zero length (its nodes coincide)")
+    if cf.load_beam.size:
+        beam_length = length[:, cf.load_beam]
+        off = np.argwhere(cf.load_at[None] > beam_length * (1 + 1e-12))
+        if off.size:
+            p, q = off[0]
+            raise FrameInputError(f"{where(p)}at = {cf.load_at[q]:g} of load on '{cf.beam_names[cf.load_beam[q]]}' "
+                                  f"must be in [0, {beam_length[p, q]:g}] mm")
+
+
+def _zero_stiffness_message(cf, dof, slack):
+    note = f"; slack strings: {', '.join(slack)}" if slack else ""
+    return (f"mechanism: node '{cf.node_names[dof // 3]}' is free to move in "
+            f"{DIRECTION_WORDS[DOF_NAMES[dof % 3]]} (no element or support restrains it{note})")
+
+
+def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution:
+    """Solve the template ``cf`` (a CompiledFrame) at P poses: xy (P, n, 2), nodal (P, n, 3).
+
+    ``where(p)`` prefixes error messages about pose p ("" for a single solve)."""
+    check_options(options.refinement_steps, options.max_string_iterations, options.equilibrium_tol)
+    n, nb, na = len(cf.node_names), len(cf.beam_names), len(cf.axial_names)
+    if n == 0:
+        raise MechanismError("frame has no nodes")
+    P = xy.shape[0]
+    validate(cf, xy, where)                                                       # 1
+    loaded_node = (nodal != 0).any(axis=(0, 2))
+    loaded_beam = np.bincount(cf.load_beam, minlength=nb) > 0
+    topo = ChainTopology(n, cf.beam_nodes, cf.axial_nodes, cf.fixed, loaded_node, loaded_beam, cf.beam_release,
+                         options.condense_chains)                                 # 3
+    flex = FlexuralElements(cf, xy, topo)                                         # 2 (+3)
+    axial = AxialElements(cf, xy)
+    system = System(n, cf.fixed, flex, axial, topo.interior, P)                   # 4
+    f_eq = flex.equivalent_loads()
+    nodal_flat = nodal.reshape(P, -1)
+    pins = system.unrestrained & ~cf.fixed.ravel()
+    loaded_pin = np.argwhere(pins[None] & (system.loads(nodal_flat, f_eq, np.arange(P),
+                                                        np.zeros((P, na), dtype=bool)) != 0))
+    if loaded_pin.size:
+        p, dof = loaded_pin[0]
+        raise MechanismError(f"{where(p)}{_zero_stiffness_message(cf, int(dof), [])}")
+    kinematics = Kinematics(cf.node_names, ~topo.interior, cf.fixed, system.held_rotation, flex.a, flex.b,
+                            flex.release, axial.a, axial.b)
+    constrains = axial.k > 0
+
+    active = np.ones((P, na), dtype=bool)
+    reactivated = np.zeros((P, na), dtype=bool)
+    u = np.zeros((P, 3 * n), dtype=np.longdouble)
+    trial = np.zeros((P, na))
+    iterations = np.zeros(P, dtype=int)
+    is_string = axial.is_string
+    limit = options.max_string_iterations if options.max_string_iterations is not None else 2 * int(
+        is_string.sum()) + 10
+    tolerance = 1e-10 * np.maximum(np.maximum(1.0, np.abs(nodal_flat).max(axis=1, initial=0)),
+                                   np.abs(cf.axial_n0).max(initial=0))
+    history = []
+    conditioning = None
+    todo = np.arange(P)
+    while todo.size:                                                              # 7
+        iterations[todo] += 1
+        on = active[todo]
+
+        def slack_names(j, todo=todo):
+            return [cf.axial_names[i] for i in np.flatnonzero(~active[todo[j]])]
+
+        def where_sub(j, todo=todo):
+            return where(todo[j])
+
+        data, diagonal = system.assemble(todo, on)                                # 5
+        zero = np.argwhere(diagonal <= 0)
+        if zero.size:
+            j, i = zero[0]
+            raise MechanismError(f"{where_sub(j)}{_zero_stiffness_message(cf, int(system.free_index[i]), slack_names(j))}")
+        kinematics.check(xy[todo], on & constrains[todo], flex.dx[todo], flex.dy[todo], axial.e[todo], where_sub,
+                         slack_names)                                             # 6
+        load = system.loads(nodal_flat, None, todo, on)
+        first = system.loads(nodal_flat, f_eq, todo, on) if flex.has_loads else load
+        u_todo, M, steps = system.solve(todo, on, load, first, options.refinement_steps, data, diagonal)
+        u[todo] = u_todo
+        if P == 1 and options.estimate_condition and M is not None:
+            conditioning = M.conditioning(steps[0])
+        elif P == 1:
+            conditioning = Conditioning(np.nan, np.nan, steps[0])
+        U = u_todo.reshape(len(todo), n, 3)
+        elongation = axial.elongation_at(todo, U[:, axial.a], U[:, axial.b])
+        trial[todo] = axial.n0 + axial.k[todo] * elongation
+        t = tolerance[todo, None]
+        wanted = np.where(on, trial[todo] >= -t, trial[todo] > t) | ~is_string
+        changed = (wanted != on).any(axis=1)
+        history.append(active.copy())
+        seen = np.zeros(todo.size, dtype=bool)
+        for earlier in history:
+            seen |= (earlier[todo] == wanted).all(axis=1)
+        stuck = changed & (seen | (iterations[todo] >= limit))
+        if stuck.any():
+            j = int(np.flatnonzero(stuck)[0])
+            switching = [cf.axial_names[i] for i in np.flatnonzero(wanted[j] != on[j])]
+            raise StringIterationError(
+                f"{where_sub(j)}tension-only strings did not settle after {iterations[todo[j]]} iterations "
+                f"(max_string_iterations = {limit}); still switching: {', '.join(switching)}")
+        reactivated[todo] |= wanted & ~on
+        active[todo] = wanted
+        todo = todo[changed]
+
+    solution = recover(cf, system, flex, axial, topo, u, nodal_flat, f_eq, active, trial, P)   # 8
+    solution.iterations, solution.reactivated, solution.conditioning = iterations, reactivated, conditioning
+    solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex)  # 9
+    failing = np.flatnonzero(~(solution.equilibrium_residual <= options.equilibrium_tol))
+    if failing.size:
+        p = int(failing[0])
+        sums = solution.equilibrium_sums[p]
+        extra = f"scaled condition estimate {conditioning.scaled:.3g}; " if conditioning is not None and P == 1 else ""
+        raise EquilibriumError(
+            f"{where(p)}equilibrium residual {solution.equilibrium_residual[p]:.3g} (relative) exceeds equilibrium_tol = "
+            f"{options.equilibrium_tol:g}: sum fx = {sums[0]:.3g} N, fy = {sums[1]:.3g} N, mz = {sums[2]:.3g} N mm "
+            f"({extra}condense_chains={options.condense_chains})")
+    return solution
+
+
+def _local(W, cos, sin):
+    return np.stack([cos * W[..., 0] + sin * W[..., 1], -sin * W[..., 0] + cos * W[..., 1], W[..., 2]], axis=-1)
+
+
+def recover(cf, system, flex, axial, topo, u, nodal_flat, f_eq, active, trial, P) -> Solution:
+    """Reactions from the element forces, element end forces, chain interiors, axial forces."""
+    n, nb = len(cf.node_names), len(cf.beam_names)
+    everything = slice(None)
+    internal = system.internal(u, everything, active)
+    load = system.loads(nodal_flat, None, np.arange(P), active)
+    fixed = cf.fixed.ravel()
+    reactions = np.where(fixed, internal - load, 0.0).reshape(P, n, 3)
+    U_ext = u.reshape(P, n, 3)
+    displacements = u.astype(float).reshape(P, n, 3)
+    beam_end = np.zeros((P, nb, 6))
+    if flex.a.size:
+        wa, wb, d0 = flex.wrenches_at(everything, U_ext[:, flex.a], U_ext[:, flex.b])
+        keep, k = flex.keep, flex.n_keep
+        c, s = flex.cos[:, keep], flex.sin[:, keep]
+        beam_end[:, keep, :3] = _local(wa[:, :k], c, s)
+        beam_end[:, keep, 3:] = _local(wb[:, :k], c, s)
+        if flex.chains is not None:
+            start, end = flex.chains.recover(displacements, wb[:, k:], d0[:, k:])
+            order, flip = topo.order, topo.flip
+            at_start = np.where(flip[None, :, None], end, start)
+            at_end = np.where(flip[None, :, None], start, end)
+            c, s = flex.cos[:, order], flex.sin[:, order]
+            beam_end[:, order, :3] = _local(at_start, c, s)
+            beam_end[:, order, 3:] = _local(at_end, c, s)
+    axial_force = np.where(active, trial, 0.0)
+    U = u.reshape(P, n, 3)
+    elongation = axial.elongation_at(everything, U[:, axial.a], U[:, axial.b]) if axial.a.size else np.zeros((P, 0))
+    load_local = flex.loads.local if flex.loads is not None else np.zeros((P, 0, 3))
+    return Solution(
+        displacements=displacements, reactions=reactions, beam_end_local=beam_end, beam_length=flex.length,
+        axial_force=axial_force, axial_elongation=elongation, axial_length=axial.length, slack=~active,
+        equilibrium_sums=None, equilibrium_residual=None, iterations=None, reactivated=None,
+        inactive_rotations=[cf.node_names[i // 3] for i in np.flatnonzero(system.unrestrained & ~cf.fixed.ravel())],
+        condensed_chains=topo.count, conditioning=None, load_local=load_local)
+
+
+def equilibrium(cf, xy, nodal, solution, flex):
+    """Resultant of reactions and applied loads per pose: (P, 3) sums (fx, fy, moment about the
+    origin) and (P,) the relative measure of fea.results.equilibrium_of."""
+    forces = [solution.reactions, nodal]
+    where_ = [xy, xy]
+    if cf.load_beam.size:
+        lb = cf.load_beam
+        c, s = flex.cos[:, lb], flex.sin[:, lb]
+        start = xy[:, cf.beam_nodes[lb, 0]]
+        forces.append(flex.loads.global_)
+        where_.append(start + cf.load_at[None, :, None] * np.stack([c, s], axis=-1))
+    load = np.concatenate(forces, axis=1)
+    at = np.concatenate(where_, axis=1)
+    low, high = xy.min(axis=1), xy.max(axis=1)
+    ell = np.maximum(np.hypot(*(high - low).T), 1e-300)
+
+    def moment_about(origin):
+        r = at - origin[:, None, :]
+        return (r[..., 0] * load[..., 1] - r[..., 1] * load[..., 0] + load[..., 2]).sum(axis=1)
+
+    fx, fy = load[..., 0].sum(axis=1), load[..., 1].sum(axis=1)
+    total = (np.abs(load[..., :2]).sum(axis=(1, 2)) + np.abs(load[..., 2]).sum(axis=1) / ell
+             + 2.0 * float(np.abs(cf.axial_n0).sum()))
+    centred = moment_about((low + high) / 2) / ell
+    worst = np.maximum(np.maximum(np.abs(fx), np.abs(fy)), np.abs(centred))
+    relative = np.divide(worst, total, out=np.zeros_like(total), where=total > 0)
+    return np.stack([fx, fy, moment_about(np.zeros_like(low))], axis=1), relative

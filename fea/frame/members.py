@@ -1,0 +1,173 @@
+"""The elements of a frame at P poses, in the deformation form of :mod:`fea.elements`.
+
+Flexural elements (beams that are not part of a chain, then one super-element per chain) carry
+a cantilever stiffness k (3x3, global), the released-end projection k_rel, and the natural
+fixed-end wrench w0 of their member point loads; axial members (truss, string, spring) carry
+their axial stiffness, direction and initial force.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from linkfinger.fea import elements as el
+from linkfinger.fea.frame.chains import ChainElements, ChainTopology
+
+
+def geometry(xy, nodes):
+    """Length, cos, sin (P, n_el) of two-node elements at every pose."""
+    d = xy[:, nodes[:, 1]] - xy[:, nodes[:, 0]]
+    length = np.hypot(d[..., 0], d[..., 1])
+    return length, d[..., 0] / length, d[..., 1] / length
+
+
+class MemberLoads:
+    """Member point loads at every pose: local components (P, nl, 3), and what they do to their
+    beam in deformation form (per beam, summed over its loads)."""
+
+    def __init__(self, cf, length, cos, sin):
+        lb = cf.load_beam
+        self.beam, self.at = lb, cf.load_at
+        P = length.shape[0]
+        c, s = cos[:, lb], sin[:, lb]
+        fx, fy, mz = (np.broadcast_to(v, (P, lb.size)) for v in cf.load_components.T)
+        is_global = cf.load_is_global
+        px = np.where(is_global, c * fx + s * fy, fx)
+        py = np.where(is_global, -s * fx + c * fy, fy)
+        self.local = np.stack([px, py, mz], axis=-1)           # (P, nl, 3)
+        self.global_ = np.stack([c * px - s * py, s * px + c * py, mz], axis=-1)
+
+    def on_beams(self, cf, length, cos, sin, nb):
+        """(d_Q (P, nb, 3) global: the cantilever deflection of b that the loads cause with a
+        clamped, and (Qx, Qy, moment about a) (P, nb, 3) of the loads)."""
+        lb, a = self.beam, self.at
+        P = length.shape[0]
+        EA, EI, kGA = cf.beam_EA[lb], cf.beam_EI[lb], cf.beam_kGA[lb]
+        fa, fv, fvr, fr = el.cantilever_local(EA, EI, kGA, a)
+        px, py, mz = self.local[..., 0], self.local[..., 1], self.local[..., 2]
+        du, dv, dr = fa * px, fv * py + fvr * mz, fvr * py + fr * mz    # at the load point
+        dv = dv + dr * (length[:, lb] - a)                               # carried rigidly to b
+        c, s = cos[:, lb], sin[:, lb]
+        d_q = np.zeros((P * nb, 3))
+        moment = np.zeros((P * nb, 3))
+        index = (np.arange(P)[:, None] * nb + lb[None, :]).ravel()
+        np.add.at(d_q, index, np.stack([c * du - s * dv, s * du + c * dv, dr], axis=-1).reshape(-1, 3))
+        about_a = self.global_.copy()
+        about_a[..., 2] = mz + a * py
+        np.add.at(moment, index, about_a.reshape(-1, 3))
+        return d_q.reshape(P, nb, 3), moment.reshape(P, nb, 3)
+
+
+class FlexuralElements:
+    """Kept beams (first ``n_keep``, in beam order ``keep``) followed by one element per chain."""
+
+    def __init__(self, cf, xy, chains: ChainTopology):
+        P, nb = xy.shape[0], len(cf.beam_names)
+        self.P = P
+        self.length, self.cos, self.sin = geometry(xy, cf.beam_nodes)
+        L = self.length
+        self.loads = MemberLoads(cf, L, self.cos, self.sin) if cf.load_beam.size else None
+        keep = np.flatnonzero(~chains.in_chain)
+        self.keep, self.n_keep = keep, keep.size
+        Lk = L[:, keep]
+        ck, sk = self.cos[:, keep], self.sin[:, keep]
+        k = el.rotate_sym(el.stiffness_local(cf.beam_EA[keep], cf.beam_EI[keep], cf.beam_kGA[keep], Lk), ck, sk)
+        a, b = cf.beam_nodes[keep, 0], cf.beam_nodes[keep, 1]
+        dx, dy = Lk * ck, Lk * sk
+        release = cf.beam_release[keep]
+        self.chains = None
+        if chains.count:
+            flex = el.cantilever_local(cf.beam_EA, cf.beam_EI, cf.beam_kGA, L)
+            self.chains = ce = ChainElements(chains, xy, flex, self.cos, self.sin)
+            k = np.concatenate([k, ce.k], axis=1)
+            a = np.concatenate([a, chains.ends[:, 0]])
+            b = np.concatenate([b, chains.ends[:, 1]])
+            dx, dy = np.concatenate([dx, ce.dx], axis=1), np.concatenate([dy, ce.dy], axis=1)
+            release = np.concatenate([release, chains.release])
+        self.a, self.b, self.k, self.dx, self.dy, self.release = a, b, k, dx, dy, release
+        nf = a.size
+        self.released = np.flatnonzero(release.any(axis=1))
+        self.k_rel = k
+        if self.released.size:
+            r = self.released
+            self.k_rel = k.copy()
+            k_rel, self._kV, self._S_inv = el.release_projection(k[:, r], dx[:, r], dy[:, r], release[r])
+            self.k_rel[:, r] = k_rel
+        # member point loads: W_b = k_rel d + w0, and the nodal loads f_eq they amount to
+        self.w0 = np.zeros((P, nf, 3))
+        self.load_a = np.zeros((P, nf, 3))
+        self.has_loads = self.loads is not None
+        if self.has_loads:
+            d_q, moment = self.loads.on_beams(cf, L, self.cos, self.sin, nb)
+            d_q, moment = d_q[:, keep], moment[:, keep]       # loaded beams are never in a chain
+            w0 = -(self.k_rel[:, :self.n_keep] @ d_q[..., None])[..., 0]
+            if self.released.size:
+                r = self.released[self.released < self.n_keep]
+                j = np.searchsorted(self.released, r)
+                c = np.zeros((P, r.size, 2))
+                c[..., 1] = -moment[:, r, 2] * release[r, 0]      # a release at a: zero moment there
+                w0[:, r] += (self._kV[:, j] @ (self._S_inv[:, j] @ c[..., None]))[..., 0]
+            self.w0[:, :self.n_keep] = w0
+            self.load_a[:, :self.n_keep] = moment
+
+    def equivalent_loads(self):
+        """(P, nf, 6) nodal loads equivalent to the member loads: [load about a + G^T w0, -w0]."""
+        f = np.zeros((self.P, self.a.size, 6))
+        if self.has_loads:
+            w0 = self.w0
+            f[..., :3] = self.load_a + w0
+            f[..., 2] += -self.dy * w0[..., 0] + self.dx * w0[..., 1]
+            f[..., 3:] = -w0
+            f[..., 2] *= ~self.release[:, 0]          # zero by construction at a released end
+            f[..., 5] *= ~self.release[:, 1]
+        return f
+
+    def matrices(self):
+        """(P, nf, 6, 6) global element stiffness matrices B^T k_rel B."""
+        return el.deformation_matrix(self.k_rel, self.dx, self.dy)
+
+    def wrenches_at(self, poses, ua, ub, loads=True):
+        """Wrenches (s, nf, 3) the nodes exert on the elements at a and at b, and d0 = u_b - G u_a,
+        for the poses ``poses`` (an index array or a slice).
+
+        ua, ub (s, nf, 3) may be extended precision: the deformation d0 is formed in it (the one
+        place where nearly equal numbers are subtracted), the rest in double.  loads=False leaves
+        out the member loads (the linear part, for search directions)."""
+        loads = loads and self.has_loads
+        dx, dy = self.dx[poses], self.dy[poses]
+        d = ub - ua
+        d[..., 0] += dy * ua[..., 2]
+        d[..., 1] -= dx * ua[..., 2]
+        d = d.astype(float)
+        wb = (self.k_rel[poses] @ d[..., None])[..., 0]
+        if loads:
+            wb += self.w0[poses]
+        wa = -wb
+        wa[..., 2] += dy * wb[..., 0] - dx * wb[..., 1]
+        if loads:
+            wa -= self.load_a[poses]
+        return wa, wb, d
+
+
+class AxialElements:
+    """Truss, string and spring members at P poses."""
+
+    def __init__(self, cf, xy):
+        self.length, cos, sin = geometry(xy, cf.axial_nodes)
+        self.e = np.stack([cos, sin], axis=-1)                # (P, na, 2)
+        self.k = np.where(np.isnan(cf.axial_EA), cf.axial_k, cf.axial_EA / self.length)
+        self.n0 = cf.axial_n0
+        self.a, self.b = cf.axial_nodes[:, 0], cf.axial_nodes[:, 1]
+        self.is_string = np.array([kind == "string" for kind in cf.axial_kind], dtype=bool)
+
+    def matrices(self):
+        """(P, na, 4, 4) stiffness in the translations (xa, ya, xb, yb)."""
+        block = self.k[..., None, None] * self.e[..., :, None] * self.e[..., None, :]
+        out = np.empty(block.shape[:-2] + (4, 4))
+        out[..., :2, :2] = out[..., 2:, 2:] = block
+        out[..., :2, 2:] = out[..., 2:, :2] = -block
+        return out
+
+    def elongation_at(self, poses, ua, ub):
+        """(s, na) elongation from node translations (formed in the precision of ua, ub)."""
+        return ((ub[..., :2] - ua[..., :2]) * self.e[poses]).sum(axis=-1).astype(float)
