@@ -81,6 +81,14 @@ class Node:
     y: float
     fixed: tuple[str, ...] = ()
 
+    @classmethod
+    def _make(cls, name, x, y, fixed=()):
+        """Node(name, x, y, fixed) for values already validated (bulk insertion: a frozen
+        dataclass's __init__ costs about 1 us per node, filling its __dict__ a third of that)."""
+        node = object.__new__(cls)
+        node.__dict__.update(name=name, x=x, y=y, fixed=fixed)
+        return node
+
 
 @dataclass(frozen=True)
 class Member:
@@ -96,6 +104,14 @@ class Member:
     theory: str | None = None
     stiffness: float = 0.0
     initial_force: float = 0.0
+
+    @classmethod
+    def _make(cls, name, kind, start, end, section, material, release, theory):
+        """Member(...) for values already validated (bulk insertion, see Node._make)."""
+        member = object.__new__(cls)
+        member.__dict__.update(name=name, kind=kind, start=start, end=end, section=section, material=material,
+                               release=release, theory=theory, stiffness=0.0, initial_force=0.0)
+        return member
 
 
 @dataclass(frozen=True)
@@ -127,7 +143,11 @@ class Frame:
     members: dict[str, Member] = field(default_factory=dict)
     nodal_loads: list[NodalLoad] = field(default_factory=list)
     member_loads: list[MemberLoad] = field(default_factory=list)
-    _validated: set = field(default_factory=set, repr=False, compare=False)
+    # validated properties of every section and material object added, by identity: a section is
+    # read (and refused, if bad) when its member is added, and compile() reuses the numbers.  A
+    # finger frame has one section object per element, so this halves the cost of building it.
+    _sections: dict = field(default_factory=dict, repr=False, compare=False)    # id -> (section, A, I, kappa)
+    _materials: dict = field(default_factory=dict, repr=False, compare=False)   # id -> (material, E, G)
 
     def __post_init__(self):
         if self.theory not in THEORIES:
@@ -138,7 +158,11 @@ class Frame:
         name = _name("node name", name)
         if name in self.nodes:
             raise FrameInputError(f"node name '{name}' is already used")
-        node = Node(name, _number(f"x of node '{name}'", x), _number(f"y of node '{name}'", y))
+        if isinstance(x, float) and isinstance(y, float) and math.isfinite(x) and math.isfinite(y):
+            fx, fy = float(x), float(y)     # the common case, without the messages' f-strings
+        else:
+            fx, fy = _number(f"x of node '{name}'", x), _number(f"y of node '{name}'", y)
+        node = Node(name, fx, fy)
         self.nodes[name] = node
         if fix:
             self.fix(name, *([fix] if isinstance(fix, str) else fix))
@@ -156,14 +180,18 @@ class Frame:
 
     # ---- members ------------------------------------------------------------------------
     def add_beam(self, name, start, end, section, material, release=(), theory=None) -> Member:
-        release = (release,) if isinstance(release, str) else tuple(release)
-        for end_name in release:
-            if end_name not in RELEASE_ENDS:
-                raise FrameInputError(f"release {end_name!r} of '{name}' must be one of {RELEASE_ENDS}")
+        if release:
+            release = (release,) if isinstance(release, str) else tuple(release)
+            for end_name in release:
+                if end_name not in RELEASE_ENDS:
+                    raise FrameInputError(f"release {end_name!r} of '{name}' must be one of {RELEASE_ENDS}")
+            release = tuple(sorted(set(release)))
+        else:
+            release = ()
         if theory is not None and theory not in THEORIES:
             raise FrameInputError(f"theory = {theory!r} of '{name}' must be one of {THEORIES}")
         self._validate_beam_data(section, material, name)
-        return self._add(Member(name, "beam", start, end, section, material, tuple(sorted(set(release))), theory))
+        return self._add(Member(name, "beam", start, end, section, material, release, theory))
 
     def add_truss(self, name, start, end, section, material) -> Member:
         self._area(section, name)
@@ -208,6 +236,69 @@ class Frame:
                                       (), theory)) for i in range(segments))
         return element_names
 
+    def add_nodes(self, names, xs, ys) -> None:
+        """Many free nodes at once (names, x and y sequences of one length); fix supports with
+        :meth:`fix`.  Refused as a whole, with the first bad entry named."""
+        names = list(names)
+        xs, ys = np.asarray(xs, dtype=float).ravel(), np.asarray(ys, dtype=float).ravel()
+        if not len(names) == xs.size == ys.size:
+            raise FrameInputError(f"add_nodes: {len(names)} names but {xs.size} x and {ys.size} y values")
+        bad = np.flatnonzero(~(np.isfinite(xs) & np.isfinite(ys)))
+        if bad.size:
+            i = int(bad[0])
+            raise FrameInputError(f"{'x' if not np.isfinite(xs[i]) else 'y'} of node '{names[i]}' = "
+                                  f"{xs[i] if not np.isfinite(xs[i]) else ys[i]!r} must be finite")
+        self._check_new_names(names, self.nodes, "node name")
+        make = Node._make
+        self.nodes.update((n, make(n, x, y)) for n, x, y in zip(names, xs.tolist(), ys.tolist()))
+
+    def add_beams(self, names, starts, ends, sections, material, releases=None, theory=None) -> None:
+        """Many beams at once: names[i] from starts[i] to ends[i] with sections[i] (one section for
+        all if a single object is given) and ``material``; releases[i] as in :meth:`add_beam`.
+        Validation as in add_beam (each section and material object once), refused as a whole."""
+        names, starts, ends = list(names), list(starts), list(ends)
+        count = len(names)
+        sections = list(sections) if isinstance(sections, (list, tuple)) else [sections] * count
+        releases = [()] * count if releases is None else [
+            () if not r else tuple(sorted(set((r,) if isinstance(r, str) else r))) for r in releases]
+        if not count == len(starts) == len(ends) == len(sections) == len(releases):
+            raise FrameInputError(f"add_beams: {count} names but {len(starts)} starts, {len(ends)} ends, "
+                                  f"{len(sections)} sections and {len(releases)} releases")
+        if theory is not None and theory not in THEORIES:
+            raise FrameInputError(f"theory = {theory!r} of '{names[0]}' must be one of {THEORIES}")
+        for name, release in zip(names, releases):
+            for end_name in release:
+                if end_name not in RELEASE_ENDS:
+                    raise FrameInputError(f"release {end_name!r} of '{name}' must be one of {RELEASE_ENDS}")
+        self._check_new_names(names, self.members, "element name")
+        nodes = self.nodes
+        for name, a, b in zip(names, starts, ends):
+            if a not in nodes or b not in nodes:
+                self._node(a if a not in nodes else b, f"element '{name}'")
+        ax, ay = np.array([(nodes[a].x, nodes[a].y) for a in starts], dtype=float).reshape(-1, 2).T
+        bx, by = np.array([(nodes[b].x, nodes[b].y) for b in ends], dtype=float).reshape(-1, 2).T
+        short = np.flatnonzero(np.hypot(bx - ax, by - ay) <= 1e-12 * np.maximum(1.0, np.maximum(abs(ax), abs(ay))))
+        if short.size:
+            i = int(short[0])
+            raise FrameInputError(f"element '{names[i]}' has zero length (nodes '{starts[i]}' and '{ends[i]}' coincide)")
+        self._material(material, names[0] if names else "beams")
+        self._sections_bulk(sections, names)
+        make = Member._make
+        self.members.update((n, make(n, "beam", a, b, sec, material, r, theory))
+                            for n, a, b, sec, r in zip(names, starts, ends, sections, releases))
+
+    @staticmethod
+    def _check_new_names(names, existing, what):
+        for name in names:
+            if not isinstance(name, str) or not name:
+                raise FrameInputError(f"{what} = {name!r} must be a non-empty string")
+        if len(set(names)) < len(names) or not existing.keys().isdisjoint(names):
+            seen = set(existing)
+            for name in names:
+                if name in seen:
+                    raise FrameInputError(f"{what} '{name}' is already used")
+                seen.add(name)
+
     # ---- loads --------------------------------------------------------------------------
     def add_nodal_load(self, node: str, fx=0.0, fy=0.0, mz=0.0) -> NodalLoad:
         self._node(node, "nodal load")
@@ -246,11 +337,47 @@ class Frame:
 
     # ---- helpers ------------------------------------------------------------------------
     def _validate_beam_data(self, section, material, owner):
-        key = (id(section), id(material))
-        if key not in self._validated:   # a chain of 10^5 elements shares one section object
-            section_properties(section, owner)
-            material_moduli(material, owner)
-            self._validated.add(key)
+        self._section(section, owner)
+        self._material(material, owner)
+
+    def _section(self, section, owner) -> tuple:
+        """(section, A, I, kappa), validated once per section object."""
+        hit = self._sections.get(id(section))
+        if hit is None or hit[0] is not section:
+            hit = (section, *section_properties(section, owner))
+            self._sections[id(section)] = hit
+        return hit
+
+    def _sections_bulk(self, sections, owners) -> None:
+        """:meth:`_section` for many sections, the numbers checked as arrays (a per-section
+        message comes from section_properties for the first bad one)."""
+        cache = self._sections
+        new = [s for s in sections if (h := cache.get(id(s))) is None or h[0] is not s]
+        if not new:
+            return
+        try:
+            area = np.array([s.A for s in new], dtype=float)
+            inertia = np.array([s.I for s in new], dtype=float)
+            kappa = np.array([getattr(s, "kappa", None) or math.nan for s in new], dtype=float)
+            if np.isnan(kappa).any():
+                shear = np.array([getattr(s, "shear_area", None) or math.nan for s in new], dtype=float)
+                kappa = np.where(np.isnan(kappa), np.where(np.isnan(shear), DEFAULT_KAPPA, shear / area), kappa)
+        except (AttributeError, TypeError, ValueError):
+            area = None
+        if area is not None and np.all(np.isfinite(area) & np.isfinite(inertia) & np.isfinite(kappa) & (area > 0)
+                                       & (inertia > 0) & (kappa > 0)):
+            cache.update(zip(map(id, new), zip(new, area.tolist(), inertia.tolist(), kappa.tolist())))
+            return
+        for section, owner in zip(sections, owners):     # the slow path names the first bad section
+            self._section(section, owner)
+
+    def _material(self, material, owner) -> tuple:
+        """(material, E, G), validated once per material object."""
+        hit = self._materials.get(id(material))
+        if hit is None or hit[0] is not material:
+            hit = (material, *material_moduli(material, owner))
+            self._materials[id(material)] = hit
+        return hit
 
     def _node(self, name, user) -> Node:
         node = self.nodes.get(name)
@@ -268,7 +395,10 @@ class Frame:
         _name("element name", member.name)
         if member.name in self.members:
             raise FrameInputError(f"element name '{member.name}' is already used")
-        a, b = self._node(member.start, f"element '{member.name}'"), self._node(member.end, f"element '{member.name}'")
+        nodes = self.nodes
+        a, b = nodes.get(member.start), nodes.get(member.end)
+        if a is None or b is None:
+            a, b = self._node(member.start, f"element '{member.name}'"), self._node(member.end, f"element '{member.name}'")
         if math.hypot(b.x - a.x, b.y - a.y) <= 1e-12 * max(1.0, abs(a.x), abs(a.y)):
             raise FrameInputError(f"element '{member.name}' has zero length (nodes '{a.name}' and '{b.name}' coincide)")
         self.members[member.name] = member
@@ -309,72 +439,81 @@ class CompiledFrame:
 
     @classmethod
     def from_frame(cls, frame: Frame) -> CompiledFrame:
+        # flat lists convert to arrays several times faster than lists of tuples
         names = list(frame.nodes)
-        index = {name: i for i, name in enumerate(names)}
+        index = dict(zip(names, range(len(names))))
         nodes = list(frame.nodes.values())
-        xy = np.array([[n.x, n.y] for n in nodes], dtype=float).reshape(-1, 2)
-        fixed = np.zeros((len(nodes), 3), dtype=bool)
-        for i in (i for i, n in enumerate(nodes) if n.fixed):
-            fixed[i] = [d in nodes[i].fixed for d in DOF_NAMES]
+        xy = np.array([[n.x for n in nodes], [n.y for n in nodes]], dtype=float).T.reshape(-1, 2)
+        fixed = np.zeros((len(names), 3), dtype=bool)
+        for i, n in enumerate(nodes):
+            if n.fixed:
+                fixed[i] = [d in n.fixed for d in DOF_NAMES]
         force = np.zeros((len(names), 3))
         for load in frame.nodal_loads:
             force[index[load.node]] += (load.fx, load.fy, load.mz)
 
-        beams = [m for m in frame.members.values() if m.kind == "beam"]
-        axial = [m for m in frame.members.values() if m.kind != "beam"]
-        beam_index = {m.name: i for i, m in enumerate(beams)}
-
-        cache = {}
-
-        def props(m):
-            key = (id(m.section), id(m.material), m.theory or frame.theory)
-            if key not in cache:   # members usually share a handful of section objects
-                area, inertia, kappa = section_properties(m.section, m.name)
-                modulus, shear = material_moduli(m.material, m.name)
-                euler = key[2] == "euler"
-                cache[key] = (modulus * area, modulus * inertia, math.inf if euler else kappa * shear * area)
-            return cache[key]
-
-        beam_props = np.array([props(m) for m in beams], dtype=float).reshape(-1, 3)
-        beam_nodes = np.array([(index[m.start], index[m.end]) for m in beams], dtype=int).reshape(-1, 2)
-        axial_nodes = np.array([[index[m.start], index[m.end]] for m in axial], dtype=int).reshape(-1, 2)
+        members = frame.members.values()
+        beams = [m for m in members if m.kind == "beam"]
+        axial = [m for m in members if m.kind != "beam"] if len(beams) < len(frame.members) else []
+        beam_props = cls._beam_properties(frame, beams)
+        beam_nodes = np.array([[index[m.start] for m in beams], [index[m.end] for m in beams]], dtype=int).T.reshape(-1, 2)
+        axial_nodes = np.array([[index[m.start] for m in axial], [index[m.end] for m in axial]],
+                               dtype=int).T.reshape(-1, 2)
         axial_length, _, _ = cls.geometry(xy, axial_nodes)
-
         axial_EA = np.array([math.nan if m.kind == "spring" else
-                             material_moduli(m.material, m.name)[0] * cls._area(m.section, m.name) for m in axial],
+                             frame._material(m.material, m.name)[1] * cls._area(m.section, m.name) for m in axial],
                             dtype=float)
         axial_spring = np.array([m.stiffness for m in axial], dtype=float)
+        release = np.zeros((len(beams), 2), dtype=bool)
+        for i in [i for i, m in enumerate(beams) if m.release]:
+            release[i] = [e in beams[i].release for e in RELEASE_ENDS]
 
-        beam_length, cos, sin = cls.geometry(xy, beam_nodes)
-        load_beam = np.array([beam_index[q.element] for q in frame.member_loads], dtype=int)
-        load_global = np.array([[q.fx, q.fy] for q in frame.member_loads], dtype=float).reshape(-1, 2)
-        is_global = np.array([q.axes == "global" for q in frame.member_loads], dtype=bool)
-        c, s = cos[load_beam], sin[load_beam]
-        px = np.where(is_global, c * load_global[:, 0] + s * load_global[:, 1], load_global[:, 0])
-        py = np.where(is_global, -s * load_global[:, 0] + c * load_global[:, 1], load_global[:, 1])
-        mz = np.array([q.mz for q in frame.member_loads], dtype=float)
+        loads = frame.member_loads
+        if loads:
+            beam_index = {m.name: i for i, m in enumerate(beams)}
+            beam_length, cos, sin = cls.geometry(xy, beam_nodes)
+            load_beam = np.array([beam_index[q.element] for q in loads], dtype=int)
+            components = np.array([[q.fx, q.fy, q.mz] for q in loads], dtype=float)
+            is_global = np.array([q.axes == "global" for q in loads], dtype=bool)
+            c, s = cos[load_beam], sin[load_beam]
+            fx, fy = components[:, 0], components[:, 1]
+            load_local = np.stack([np.where(is_global, c * fx + s * fy, fx), np.where(is_global, -s * fx + c * fy, fy),
+                                   components[:, 2]], axis=1)
+            load_at = np.array([q.at for q in loads], dtype=float)
+        else:
+            load_beam, load_at = np.zeros(0, dtype=int), np.zeros(0)
+            components, load_local, is_global = np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0, dtype=bool)
         return cls(
             node_names=names, xy=xy, fixed=fixed, nodal_force=force,
             beam_names=[m.name for m in beams], beam_nodes=beam_nodes,
             beam_EA=beam_props[:, 0], beam_EI=beam_props[:, 1], beam_kGA=beam_props[:, 2],
-            beam_release=cls._releases(beams),
+            beam_release=release,
             axial_names=[m.name for m in axial], axial_kind=[m.kind for m in axial], axial_nodes=axial_nodes,
             axial_k=np.where(np.isnan(axial_EA), axial_spring, axial_EA / axial_length),
             axial_n0=np.array([m.initial_force for m in axial], dtype=float),
-            load_beam=load_beam, load_at=np.array([q.at for q in frame.member_loads], dtype=float),
-            load_local=np.stack([px, py, mz], axis=1) if len(mz) else np.zeros((0, 3)),
-            axial_EA=axial_EA,
-            load_components=np.concatenate([load_global, mz[:, None]], axis=1),
-            load_is_global=is_global,
+            load_beam=load_beam, load_at=load_at, load_local=load_local,
+            axial_EA=axial_EA, load_components=components, load_is_global=is_global,
         )
+
+    @staticmethod
+    def _beam_properties(frame, beams) -> np.ndarray:
+        """(nb, 3) EA, EI, kGA (inf for Euler-Bernoulli) from the properties validated when the
+        beams were added (a member put into ``members`` by hand is validated here)."""
+        sections, materials = frame._sections, frame._materials
+        sec = [sections.get(id(m.section)) for m in beams]
+        mat = [materials.get(id(m.material)) for m in beams]
+        if not all(h is not None and h[0] is m.section for h, m in zip(sec, beams)):
+            sec = [frame._section(m.section, m.name) for m in beams]
+        if not all(h is not None and h[0] is m.material for h, m in zip(mat, beams)):
+            mat = [frame._material(m.material, m.name) for m in beams]
+        if not beams:
+            return np.zeros((0, 3))
+        area, inertia, kappa = np.array([[h[1] for h in sec], [h[2] for h in sec], [h[3] for h in sec]], dtype=float)
+        modulus, shear = np.array([[h[1] for h in mat], [h[2] for h in mat]], dtype=float)
+        theory = frame.theory
+        euler = np.array([(m.theory or theory) == "euler" for m in beams], dtype=bool)
+        return np.stack([modulus * area, modulus * inertia, np.where(euler, math.inf, kappa * shear * area)], axis=1)
 
     @staticmethod
     def _area(section, owner):
         return Frame._area(section, owner)
-
-    @staticmethod
-    def _releases(beams):
-        release = np.zeros((len(beams), 2), dtype=bool)
-        for i in (i for i, m in enumerate(beams) if m.release):
-            release[i] = [e in beams[i].release for e in RELEASE_ENDS]
-        return release

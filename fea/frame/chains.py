@@ -63,9 +63,70 @@ class ChainTopology:
         nodes, ba, bb = nodes[keep], ba[keep], bb[keep]
         if nodes.size == 0:
             return
-        # a chain is a path in the graph "beam - interior node - beam"; a depth-first walk from
-        # one end beam of every path (a beam with one link) lists each path in order.  Closed
-        # rings have no end beam and stay unchained.
+        self.interior[nodes] = True
+        start_of, end_of = beam_nodes[:, 0], beam_nodes[:, 1]
+        forward = (end_of[ba] == nodes) & (start_of[bb] == nodes)      # ba -> bb, both pointing on
+        backward = (end_of[bb] == nodes) & (start_of[ba] == nodes)
+        if np.all(forward | backward):
+            walk, flip = self._ordered(nb, np.where(forward, ba, bb), np.where(forward, bb, ba))
+        else:
+            walk, flip = self._walked(nb, nodes, ba, bb, beam_nodes)
+        if walk.size == 0:
+            self.interior[:] = False
+            return
+        new_chain = self._new_chain
+        self.chain_of = np.cumsum(new_chain) - 1
+        counts = np.bincount(self.chain_of)
+        self.count = counts.size
+        self.start = np.concatenate([[0], np.cumsum(counts)])
+        self.order, self.flip = walk, flip
+        self.in_chain[walk] = True
+        entry = np.where(flip, end_of[walk], start_of[walk])
+        self.exit = np.where(flip, start_of[walk], end_of[walk])
+        first, last = self.start[:-1], self.start[1:] - 1
+        self.ends = np.stack([entry[first], self.exit[last]], axis=1)
+        rel_first, rel_last = release[walk[first]], release[walk[last]]
+        self.release = np.stack([np.where(flip[first], rel_first[:, 1], rel_first[:, 0]),
+                                 np.where(flip[last], rel_last[:, 0], rel_last[:, 1])], axis=1)
+        is_last = np.zeros(walk.size, dtype=bool)
+        is_last[last] = True
+        self.interior_position = np.flatnonzero(~is_last)
+        self.interior_nodes = self.exit[self.interior_position]
+        # rings (no end) were left out of the walk: their nodes are not interior after all
+        self.interior[:] = False
+        self.interior[self.interior_nodes] = True
+
+    def _ordered(self, nb, pred_beam, succ_beam):
+        """Chains whose elements all point the same way along the chain (the usual case: a member
+        split into elements start to end): rank every element by pointer jumping, O(log length)."""
+        pred = np.full(nb, -1)
+        pred[succ_beam] = pred_beam
+        member = np.zeros(nb, dtype=bool)
+        member[pred_beam] = member[succ_beam] = True
+        beams = np.flatnonzero(member)
+        head = np.where(pred[beams] < 0, beams, pred[beams])
+        jump = pred[beams].copy()
+        rank = (jump >= 0).astype(int)
+        position = np.full(nb, -1)
+        position[beams] = np.arange(beams.size)
+        for _ in range(int(np.ceil(np.log2(max(beams.size, 2)))) + 1):
+            going = jump >= 0
+            if not going.any():
+                break
+            j = position[jump[going]]
+            rank[going] += rank[j]
+            head[going] = head[j]
+            jump[going] = jump[j]
+        open_ = jump < 0                                     # rings never reach a head
+        beams, head, rank = beams[open_], head[open_], rank[open_]
+        order = np.lexsort((rank, head))
+        walk = beams[order]
+        self._new_chain = rank[order] == 0
+        return walk, np.zeros(walk.size, dtype=bool)
+
+    def _walked(self, nb, nodes, ba, bb, beam_nodes):
+        """Chains of any element orientation: a depth-first walk from one end beam of every path
+        (a beam with one link) lists each path in order; rings have no end beam and are left out."""
         links = np.bincount(np.concatenate([ba, bb]), minlength=nb)
         ends = np.flatnonzero(links == 1)
         source = nb
@@ -74,47 +135,27 @@ class ChainTopology:
         graph = sp.csr_matrix((np.ones(rows.size), (rows, cols)), shape=(nb + 1, nb + 1))
         walk, pred = depth_first_order(graph, source, directed=False, return_predecessors=True)
         walk = walk[1:]
-        # both end beams of a path hang from the source, but the walk enters each path once (at
-        # whichever end comes first) and never revisits a beam: a new chain starts where the
-        # walk leaves the source again
-        new_chain = pred[walk] == source
-        chain_of = np.cumsum(new_chain) - 1
-        self.in_chain[walk] = True
-        counts = np.bincount(chain_of)
-        self.count = counts.size
-        self.start = np.concatenate([[0], np.cumsum(counts)])
-        self.order = walk
-        self.chain_of = chain_of
-        # entry/exit node of every chain beam from the interior node linking it to its predecessor
+        # both end beams of a path hang from the source, but the walk enters each path once and
+        # never revisits a beam: a new chain starts where the walk leaves the source again
+        self._new_chain = pred[walk] == source
         entry = np.full(nb, -1)
+        went = pred[bb] == ba                                # the walk went ba -> bb through that node
+        entry[np.where(went, bb, ba)] = nodes
         exit_ = np.full(nb, -1)
-        forward = pred[bb] == ba        # the walk went ba -> bb through that node
-        entry[np.where(forward, bb, ba)] = nodes
-        exit_[np.where(forward, ba, bb)] = nodes
-        start_node, end_node = beam_nodes[walk, 0], beam_nodes[walk, 1]
+        exit_[np.where(went, ba, bb)] = nodes
+        start_node = beam_nodes[walk, 0]
         e_entry, e_exit = entry[walk], exit_[walk]
-        first_el = new_chain
-        e_entry = np.where(first_el, np.where(start_node == e_exit, end_node, start_node), e_entry)
-        last_el = np.r_[new_chain[1:], True]
-        e_exit = np.where(last_el, np.where(start_node == e_entry, end_node, start_node), e_exit)
-        self.flip = e_entry != start_node
-        self.exit = e_exit
-        self.ends = np.stack([e_entry[self.start[:-1]], e_exit[self.start[1:] - 1]], axis=1)
-        self.interior[nodes] = True
-        rel_first = release[walk[self.start[:-1]]]
-        rel_last = release[walk[self.start[1:] - 1]]
-        f_first, f_last = self.flip[self.start[:-1]], self.flip[self.start[1:] - 1]
-        self.release = np.stack([np.where(f_first, rel_first[:, 1], rel_first[:, 0]),
-                                 np.where(f_last, rel_last[:, 0], rel_last[:, 1])], axis=1)
-        self.interior_nodes = e_exit[~last_el]            # every exit but a chain's last is interior
-        self.interior_position = np.flatnonzero(~last_el)
+        # the first element of a chain enters at its node that is not its exit
+        first = self._new_chain
+        e_entry = np.where(first, np.where(start_node == e_exit, beam_nodes[walk, 1], start_node), e_entry)
+        return walk, e_entry != start_node
 
 
 class ChainElements:
     """The chains of a :class:`ChainTopology` at P poses: one cantilever flexibility each."""
 
-    def __init__(self, topo: ChainTopology, xy, flex_local, cos, sin):
-        """flex_local: the beams' local cantilever terms (4 arrays (P, nb)); cos, sin (P, nb)."""
+    def __init__(self, topo: ChainTopology, xy, cf, length, cos, sin):
+        """cf: the compiled frame (beam properties); length, cos, sin (P, nb) of every beam."""
         self.topo = topo
         order = topo.order
         q = xy[:, topo.exit]                                  # (P, nce, 2) traversal end of each element
@@ -123,7 +164,7 @@ class ChainElements:
         self.dx, self.dy = b[..., 0] - a[..., 0], b[..., 1] - a[..., 1]
         chain = topo.chain_of
         h = b[:, chain] - q                                   # lever arm from each element end to b
-        terms = tuple(t[:, order] for t in flex_local)
+        terms = el.cantilever_local(cf.beam_EA[order], cf.beam_EI[order], cf.beam_kGA[order], length[:, order])
         sign = np.where(topo.flip, -1.0, 1.0)
         self.C = el.rotate_sym(terms, sign * cos[:, order], sign * sin[:, order])   # traversal axes
         self.h = h
@@ -143,7 +184,8 @@ class ChainElements:
         d = (self.F @ W[..., None])[..., 0]
         delta = d - d0
         g2 = self.dx**2 + self.dy**2
-        beta = np.where(topo.release[:, 0], -(delta[..., 0] * -self.dy + delta[..., 1] * self.dx) / g2, 0.0)
+        turn = -(delta[..., 0] * -self.dy + delta[..., 1] * self.dx)
+        beta = np.divide(turn, g2, out=np.zeros_like(turn), where=topo.release[:, 0] & (g2 > 0))
         ua = u[:, topo.ends[:, 0]].copy()
         ua[..., 2] += beta                                    # rotation of the chain at a
         cut = el.wrench_at(W[:, chain], self.h[..., 0], self.h[..., 1])          # at each element end

@@ -116,28 +116,32 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
                          options.condense_chains)                                 # 3
     flex = FlexuralElements(cf, xy, topo)                                         # 2 (+3)
     axial = AxialElements(cf, xy)
-    system = System(n, cf.fixed, flex, axial, topo.interior, P)                   # 4
+    system = System(np.flatnonzero(~topo.interior), cf.fixed, flex, axial, P)    # 4
     f_eq = flex.equivalent_loads()
-    nodal_flat = nodal.reshape(P, -1)
-    pins = system.unrestrained & ~cf.fixed.ravel()
-    loaded_pin = np.argwhere(pins[None] & (system.loads(nodal_flat, f_eq, np.arange(P),
-                                                        np.zeros((P, na), dtype=bool)) != 0))
-    if loaded_pin.size:
-        p, dof = loaded_pin[0]
-        raise MechanismError(f"{where(p)}{_zero_stiffness_message(cf, int(dof), [])}")
-    kinematics = Kinematics(cf.node_names, ~topo.interior, cf.fixed, system.held_rotation, flex.a, flex.b,
-                            flex.release, axial.a, axial.b)
+    nodal_c = system.compress(nodal)
+
+    def dof_name(i):            # a system DOF as a frame DOF index
+        return 3 * int(system.nodes[i // 3]) + i % 3
+
+    pins = system.unrestrained & ~system.fixed
+    if pins.any():
+        loaded_pin = np.argwhere(pins[None] & (system.loads(nodal_c, f_eq, np.arange(P),
+                                                            np.zeros((P, na), dtype=bool)) != 0))
+        if loaded_pin.size:
+            p, dof = loaded_pin[0]
+            raise MechanismError(f"{where(p)}{_zero_stiffness_message(cf, dof_name(dof), [])}")
+    kinematics = None
     constrains = axial.k > 0
 
     active = np.ones((P, na), dtype=bool)
     reactivated = np.zeros((P, na), dtype=bool)
-    u = np.zeros((P, 3 * n), dtype=np.longdouble)
+    u = np.zeros((P, system.size), dtype=np.longdouble)
     trial = np.zeros((P, na))
     iterations = np.zeros(P, dtype=int)
     is_string = axial.is_string
     limit = options.max_string_iterations if options.max_string_iterations is not None else 2 * int(
         is_string.sum()) + 10
-    tolerance = 1e-10 * np.maximum(np.maximum(1.0, np.abs(nodal_flat).max(axis=1, initial=0)),
+    tolerance = 1e-10 * np.maximum(np.maximum(1.0, np.abs(nodal_c).max(axis=1, initial=0)),
                                    np.abs(cf.axial_n0).max(initial=0))
     history = []
     conditioning = None
@@ -156,23 +160,36 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         zero = np.argwhere(diagonal <= 0)
         if zero.size:
             j, i = zero[0]
-            raise MechanismError(f"{where_sub(j)}{_zero_stiffness_message(cf, int(system.free_index[i]), slack_names(j))}")
-        kinematics.check(xy[todo], on & constrains[todo], flex.dx[todo], flex.dy[todo], axial.e[todo], where_sub,
-                         slack_names)                                             # 6
-        load = system.loads(nodal_flat, None, todo, on)
-        first = system.loads(nodal_flat, f_eq, todo, on) if flex.has_loads else load
-        u_todo, M, steps = system.solve(todo, on, load, first, options.refinement_steps, data, diagonal)
+            raise MechanismError(f"{where_sub(j)}"
+                                 f"{_zero_stiffness_message(cf, dof_name(system.free_index[i]), slack_names(j))}")
+        M = system.factor(data, diagonal) if system.m else None                   # 6
+        # a mechanism makes K singular; a pose whose factorised K is certifiably well conditioned
+        # cannot be one, the others are judged on their kinematics (independent of conditioning)
+        doubt = M.uncertain() if M is not None else np.zeros(todo.size, dtype=bool)
+        if doubt.any():
+            if kinematics is None:
+                kinematics = Kinematics(cf.node_names, ~topo.interior, cf.fixed, system.held_rotation, flex.a,
+                                        flex.b, flex.release, axial.a, axial.b)
+            d = np.flatnonzero(doubt)
+            kinematics.check(xy[todo[d]], (on & constrains[todo])[d], flex.dx[todo[d]], flex.dy[todo[d]],
+                             axial.e[todo[d]], lambda j: where_sub(d[j]), lambda j: slack_names(d[j]))
+            if M.inverse_failed:         # singular in floating point, yet kinematically sound
+                M = M.shifted(1e-14)
+        load = system.loads(nodal_c, None, todo, on)
+        first = system.loads(nodal_c, f_eq, todo, on) if flex.has_loads else load
+        u_todo, steps = system.solve(todo, on, load, first, options.refinement_steps, M)
         u[todo] = u_todo
         if P == 1 and options.estimate_condition and M is not None:
             conditioning = M.conditioning(steps[0])
         elif P == 1:
             conditioning = Conditioning(np.nan, np.nan, steps[0])
-        U = u_todo.reshape(len(todo), n, 3)
-        elongation = axial.elongation_at(todo, U[:, axial.a], U[:, axial.b])
-        trial[todo] = axial.n0 + axial.k[todo] * elongation
+        if na:
+            trial[todo] = axial.n0 + axial.k[todo] * system.elongation(u_todo, todo)
         t = tolerance[todo, None]
         wanted = np.where(on, trial[todo] >= -t, trial[todo] > t) | ~is_string
         changed = (wanted != on).any(axis=1)
+        if not changed.any():
+            break
         history.append(active.copy())
         seen = np.zeros(todo.size, dtype=bool)
         for earlier in history:
@@ -188,7 +205,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         active[todo] = wanted
         todo = todo[changed]
 
-    solution = recover(cf, system, flex, axial, topo, u, nodal_flat, f_eq, active, trial, P)   # 8
+    solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P)       # 8
     solution.iterations, solution.reactivated, solution.conditioning = iterations, reactivated, conditioning
     solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex)  # 9
     failing = np.flatnonzero(~(solution.equilibrium_residual <= options.equilibrium_tol))
@@ -203,44 +220,43 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
     return solution
 
 
-def _local(W, cos, sin):
-    return np.stack([cos * W[..., 0] + sin * W[..., 1], -sin * W[..., 0] + cos * W[..., 1], W[..., 2]], axis=-1)
-
-
-def recover(cf, system, flex, axial, topo, u, nodal_flat, f_eq, active, trial, P) -> Solution:
+def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P) -> Solution:
     """Reactions from the element forces, element end forces, chain interiors, axial forces."""
     n, nb = len(cf.node_names), len(cf.beam_names)
     everything = slice(None)
-    internal = system.internal(u, everything, active)
-    load = system.loads(nodal_flat, None, np.arange(P), active)
-    fixed = cf.fixed.ravel()
-    reactions = np.where(fixed, internal - load, 0.0).reshape(P, n, 3)
-    U_ext = u.reshape(P, n, 3)
-    displacements = u.astype(float).reshape(P, n, 3)
+    internal, wrenches = system.internal(u, everything, active, wrenches=True)
+    load = system.loads(nodal_c, None, np.arange(P), active)
+    nodes = system.nodes
+    reactions = np.zeros((P, n, 3))
+    reactions[:, nodes] = np.where(system.fixed, internal - load, 0.0).reshape(P, -1, 3)
+    displacements = np.zeros((P, n, 3))
+    displacements[:, nodes] = u.astype(float).reshape(P, -1, 3)
     beam_end = np.zeros((P, nb, 6))
     if flex.a.size:
-        wa, wb, d0 = flex.wrenches_at(everything, U_ext[:, flex.a], U_ext[:, flex.b])
+        wa, wb, d0 = wrenches
         keep, k = flex.keep, flex.n_keep
-        c, s = flex.cos[:, keep], flex.sin[:, keep]
-        beam_end[:, keep, :3] = _local(wa[:, :k], c, s)
-        beam_end[:, keep, 3:] = _local(wb[:, :k], c, s)
+        parts, cos, sin = [wa[:, :k], wb[:, :k]], [flex.cos[:, keep]] * 2, [flex.sin[:, keep]] * 2
         if flex.chains is not None:
             start, end = flex.chains.recover(displacements, wb[:, k:], d0[:, k:])
-            order, flip = topo.order, topo.flip
-            at_start = np.where(flip[None, :, None], end, start)
-            at_end = np.where(flip[None, :, None], start, end)
-            c, s = flex.cos[:, order], flex.sin[:, order]
-            beam_end[:, order, :3] = _local(at_start, c, s)
-            beam_end[:, order, 3:] = _local(at_end, c, s)
+            order, flip = topo.order, topo.flip[None, :, None]
+            parts += [np.where(flip, end, start), np.where(flip, start, end)]
+            cos += [flex.cos[:, order]] * 2
+            sin += [flex.sin[:, order]] * 2
+        W, c, s = np.concatenate(parts, axis=1), np.concatenate(cos, axis=1), np.concatenate(sin, axis=1)
+        local = np.stack([c * W[..., 0] + s * W[..., 1], -s * W[..., 0] + c * W[..., 1], W[..., 2]], axis=-1)
+        beam_end[:, keep, :3], beam_end[:, keep, 3:] = local[:, :k], local[:, k:2 * k]
+        if flex.chains is not None:
+            nce = topo.order.size
+            beam_end[:, topo.order, :3], beam_end[:, topo.order, 3:] = local[:, 2 * k:2 * k + nce], local[:, 2 * k + nce:]
     axial_force = np.where(active, trial, 0.0)
-    U = u.reshape(P, n, 3)
-    elongation = axial.elongation_at(everything, U[:, axial.a], U[:, axial.b]) if axial.a.size else np.zeros((P, 0))
+    elongation = system.elongation(u, everything) if axial.a.size else np.zeros((P, 0))
     load_local = flex.loads.local if flex.loads is not None else np.zeros((P, 0, 3))
+    unrestrained = np.flatnonzero(system.unrestrained & ~system.fixed)
     return Solution(
         displacements=displacements, reactions=reactions, beam_end_local=beam_end, beam_length=flex.length,
         axial_force=axial_force, axial_elongation=elongation, axial_length=axial.length, slack=~active,
         equilibrium_sums=None, equilibrium_residual=None, iterations=None, reactivated=None,
-        inactive_rotations=[cf.node_names[i // 3] for i in np.flatnonzero(system.unrestrained & ~cf.fixed.ravel())],
+        inactive_rotations=[cf.node_names[i] for i in nodes[unrestrained // 3]],
         condensed_chains=topo.count, conditioning=None, load_local=load_local)
 
 

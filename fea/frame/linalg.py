@@ -23,11 +23,13 @@ import scipy.sparse.linalg as spla
 from linkfinger.fea.results import Conditioning
 
 MAX_REFINEMENT = 12       # refinement steps at most, then conjugate gradients
-CG_MAX = 400
+CG_MAX = 300
 REFINED = 1e-12           # |correction| / |x| below which a pose counts as solved
 CG_TOL = 1e-13
 DENSE_MAX = 200           # free DOFs up to which a pose is solved densely (stacked inverses)
 DENSE_ENTRIES = 4e6
+_OFFSET6 = np.tile([0, 1, 2], 2)
+_OFFSET4 = np.tile([0, 1], 2)
 
 
 def _ordering(m, rows, cols):
@@ -71,103 +73,168 @@ class _BlockPattern:
 
 
 class System:
-    """Free DOFs, element DOF maps and assembly for a frame at P poses."""
+    """Free DOFs, element DOF maps and assembly for a frame at P poses.
 
-    def __init__(self, n, fixed, flex, axial, interior, P):
-        self.n, self.size, self.flex, self.axial = n, 3 * n, flex, axial
-        held = np.zeros(n, dtype=bool)
-        held[flex.a[~flex.release[:, 0]]] = True
-        held[flex.b[~flex.release[:, 1]]] = True
-        self.held_rotation = held
-        rotation = np.zeros((n, 3), dtype=bool)
-        rotation[:, 2] = ~held
-        inner = np.repeat(interior, 3).reshape(n, 3)
-        self.unrestrained = (rotation & ~inner).ravel()          # rotation no element holds
-        free = ~fixed.ravel() & ~inner.ravel() & ~self.unrestrained
-        free_index = np.flatnonzero(free)
+    Nodes inside condensed chains are not part of the system: it numbers the remaining nodes
+    ``nodes`` (indices into the frame's nodes) 0..nc-1, three DOFs each."""
+
+    def __init__(self, nodes, fixed, flex, axial, P):
+        nc = nodes.size
+        self.nodes, self.nc, self.size, self.flex, self.axial, self.P = nodes, nc, 3 * nc, flex, axial, P
+        compress = np.full(fixed.shape[0], -1)
+        compress[nodes] = np.arange(nc)
+        fa, fb = compress[flex.a], compress[flex.b]
+        aa, ab = compress[axial.a], compress[axial.b]
+        held = np.zeros(nc, dtype=bool)
+        held[fa[~flex.release[:, 0]]] = True
+        held[fb[~flex.release[:, 1]]] = True
+        self.held_rotation = np.zeros(fixed.shape[0], dtype=bool)
+        self.held_rotation[nodes] = held
+        unrestrained = np.zeros((nc, 3), dtype=bool)
+        unrestrained[:, 2] = ~held
+        self.unrestrained = unrestrained.ravel()                    # rotation no element holds
+        self.fixed = fixed[nodes].ravel()
+        free_index = np.flatnonzero(~self.fixed & ~self.unrestrained)
         m = self.m = free_index.size
-        self.flex_dofs = (3 * np.stack([flex.a, flex.b], axis=1)[:, [0, 0, 0, 1, 1, 1]] + np.tile([0, 1, 2], 2))
-        self.axial_dofs = (3 * np.stack([axial.a, axial.b], axis=1)[:, [0, 0, 1, 1]] + np.tile([0, 1], 2))
-        self.scatter = np.concatenate([self.flex_dofs.ravel(), self.axial_dofs.ravel()])
+        self.flex_dofs = (3 * np.repeat(np.stack([fa, fb], axis=1), 3, axis=1) + _OFFSET6).reshape(-1)
+        self.axial_dofs = (3 * np.repeat(np.stack([aa, ab], axis=1), 2, axis=1) + _OFFSET4).reshape(-1)
+        self.scatter = np.concatenate([self.flex_dofs, self.axial_dofs])
         self.dense = m <= DENSE_MAX and P * m * m <= DENSE_ENTRIES
-        reduced = np.full(self.size, -1)
+        self.k6 = flex.matrices() if flex.a.size else np.zeros((P, 0, 6, 6))
+        self.k4 = axial.matrices() if axial.a.size else np.zeros((P, 0, 4, 4))
+        self._offsets = {}
+        size = self.size
+        self._full = self.dense and P * size * size <= DENSE_ENTRIES     # assemble all DOFs, then cut
+        if self._full:
+            f6, a4 = self.flex_dofs.reshape(-1, 6), self.axial_dofs.reshape(-1, 4)
+            self._entries = np.concatenate([(f6[:, :, None] * size + f6[:, None, :]).ravel(),
+                                            (a4[:, :, None] * size + a4[:, None, :]).ravel()])
+            self._axial_member = np.repeat(np.arange(len(aa)), 16)
+            self.free_index = free_index
+            return
+        reduced = np.full(size, -1)
         reduced[free_index] = np.arange(m)
         if not self.dense:
             rows, cols = self._pattern(reduced)
             free_index = free_index[_ordering(m, np.concatenate(rows), np.concatenate(cols))]
             reduced[free_index] = np.arange(m)
-        self.free_index, self.reduced = free_index, reduced
-        (self.flex_rows, self.axial_rows), (self.flex_cols, self.axial_cols) = self._pattern(reduced)
-        self.axial_entry_member = np.flatnonzero(self._valid_axial) // 16
-        if not self.dense:
-            self.pattern = _BlockPattern(np.concatenate([self.flex_rows, self.axial_rows]),
-                                         np.concatenate([self.flex_cols, self.axial_cols]), m)
-        self.k6 = flex.matrices() if flex.a.size else np.zeros((P, 0, 6, 6))
-        self.k4 = axial.matrices() if axial.a.size else np.zeros((P, 0, 4, 4))
+        self.free_index = free_index
+        (flex_rows, axial_rows), (flex_cols, axial_cols) = self._pattern(reduced)
+        self._axial_member = np.flatnonzero(self._valid_axial) // 16
+        if self.dense:
+            self._entries = np.concatenate([flex_rows * m + flex_cols, axial_rows * m + axial_cols])
+        else:
+            self.pattern = _BlockPattern(np.concatenate([flex_rows, axial_rows]), np.concatenate([flex_cols, axial_cols]),
+                                         m)
 
     def _pattern(self, reduced):
         rows, cols = [], []
         for name, dofs, width in (("flex", self.flex_dofs, 6), ("axial", self.axial_dofs, 4)):
-            r = reduced[dofs]
+            r = reduced[dofs].reshape(-1, width)
             valid = (r[:, :, None] >= 0) & (r[:, None, :] >= 0)
             setattr(self, f"_valid_{name}", valid.ravel())
             rows.append(np.broadcast_to(r[:, :, None], valid.shape)[valid])
             cols.append(np.broadcast_to(r[:, None, :], valid.shape)[valid])
         return rows, cols
 
+    def _offset(self, s, width):
+        """Pose offsets (s, 1) for scattering into s stacked vectors of ``width``."""
+        key = (s, width)
+        if key not in self._offsets:
+            self._offsets[key] = (np.arange(s) * width)[:, None]
+        return self._offsets[key]
+
+    def _scatter_index(self, s, which):
+        key = (s, which)
+        if key not in self._offsets:
+            base = {"all": self.scatter, "flex": self.flex_dofs, "axial": self.axial_dofs}[which]
+            self._offsets[key] = (base + self._offset(s, self.size)).ravel()
+        return self._offsets[key]
+
+    def select(self, poses):
+        """``poses`` as an index, or a slice (a view, no copies) when it is every pose in order."""
+        return slice(None) if len(poses) == self.P else poses
+
+    def elongation(self, u, poses):
+        """(s, na) elongation of the axial members from u (s, 3nc), formed in u's precision."""
+        ue = u[:, self.axial_dofs].reshape(u.shape[0], -1, 2, 2)
+        return ((ue[:, :, 1] - ue[:, :, 0]) * self.axial.e[poses]).sum(axis=-1).astype(float)
+
+    def compress(self, values):
+        """(P, n, 3) per frame node -> (P, 3 nc) per system DOF."""
+        return values[:, self.nodes].reshape(values.shape[0], -1)
+
     # ---- forces -------------------------------------------------------------------------------
-    def internal(self, u, poses, on, loads=True):
-        """Nodal forces (s, 3n) the elements exert, from displacements u (s, 3n) (extended
-        precision or double), element by element; loads=False: the linear part only."""
+    def internal(self, u, poses, on, loads=True, wrenches=False):
+        """Nodal forces (s, 3nc) the elements exert, from displacements u (s, 3nc) (extended
+        precision or double), element by element; loads=False: the linear part only.  With
+        wrenches=True also (wa, wb, d0) of the flexural elements."""
         flex, axial = self.flex, self.axial
         s = u.shape[0]
-        U = u.reshape(s, self.n, 3)
         parts = []
+        out = None
         if flex.a.size:
-            wa, wb, _ = flex.wrenches_at(poses, U[:, flex.a], U[:, flex.b], loads)
+            ue = u[:, self.flex_dofs].reshape(s, -1, 2, 3)
+            wa, wb, d0 = flex.wrenches_at(poses, ue[:, :, 0], ue[:, :, 1], loads)
             parts.append(np.concatenate([wa, wb], axis=2).reshape(s, -1))
+            out = (wa, wb, d0)
         if axial.a.size:
-            N = axial.k[poses] * axial.elongation_at(poses, U[:, axial.a], U[:, axial.b]) * on
+            ue = u[:, self.axial_dofs].reshape(s, -1, 2, 2)
+            N = (axial.k[poses] * on) * ((ue[:, :, 1] - ue[:, :, 0]) * axial.e[poses]).sum(axis=-1).astype(float)
             f = N[..., None] * axial.e[poses]
             parts.append(np.concatenate([-f, f], axis=2).reshape(s, -1))
         if not parts:
-            return np.zeros((s, self.size))
-        values = np.concatenate(parts, axis=1)
-        index = self.scatter[None, :] + (np.arange(s) * self.size)[:, None]
-        return np.bincount(index.ravel(), weights=values.ravel(), minlength=s * self.size).reshape(s, self.size)
+            forces = np.zeros((s, self.size))
+        else:
+            values = parts[0] if len(parts) == 1 else np.concatenate(parts, axis=1)
+            index = self._scatter_index(s, "all" if len(parts) == 2 else ("flex" if flex.a.size else "axial"))
+            forces = np.bincount(index, weights=values.ravel(), minlength=s * self.size).reshape(s, self.size)
+        return (forces, out) if wrenches else forces
 
     def loads(self, nodal, f_eq, poses, on):
-        """External loads (s, 3n): nodal loads, taut members' initial forces and, if ``f_eq`` is
-        given, the nodal loads equivalent to the member loads.  The element forces of
+        """External loads (s, 3nc): nodal loads (P, 3nc), taut members' initial forces and, if
+        ``f_eq`` is given, the nodal loads equivalent to the member loads.  The element forces of
         :meth:`internal` include the member loads, so the residual takes f_eq = None."""
-        s = len(poses)
-        out = nodal[poses].reshape(s, -1).copy()
+        s = len(poses) if not isinstance(poses, slice) else nodal.shape[0]
+        poses = self.select(poses) if not isinstance(poses, slice) else poses
+        out = nodal[poses]
         parts, index = [], []
-        if f_eq is not None and f_eq.size:
+        if f_eq is not None and self.flex.has_loads:
             parts.append(f_eq[poses].reshape(s, -1))
-            index.append(self.flex_dofs.ravel())
-        if self.axial.a.size and np.any(self.axial.n0):
+            index.append(self.flex_dofs)
+        if self.axial.a.size and self.axial.pretensioned:
             f = (self.axial.n0 * on)[..., None] * self.axial.e[poses]
             parts.append(np.concatenate([f, -f], axis=2).reshape(s, -1))
-            index.append(self.axial_dofs.ravel())
+            index.append(self.axial_dofs)
         if parts:
             values = np.concatenate(parts, axis=1)
-            index = np.concatenate(index)[None, :] + (np.arange(s) * self.size)[:, None]
-            out += np.bincount(index.ravel(), weights=values.ravel(), minlength=s * self.size).reshape(s, self.size)
+            index = np.concatenate(index) + self._offset(s, self.size)
+            out = out + np.bincount(index.ravel(), weights=values.ravel(), minlength=s * self.size).reshape(s, -1)
         return out
 
     # ---- assembly and factorisation -----------------------------------------------------------
     def assemble(self, poses, on):
         """(matrix data, diagonal (s, m)) of the free-DOF stiffness of the given poses."""
         s = len(poses)
+        poses = self.select(poses)
+        if self._full:
+            k6, k4 = self.k6[poses].reshape(s, -1), self.k4[poses].reshape(s, -1)
+            if k4.size:
+                k4 = k4 * on[:, self._axial_member]
+            values = np.concatenate([k6, k4], axis=1)
+            size = self.size
+            index = self._entries + self._offset(s, size * size)
+            K = np.bincount(index.ravel(), weights=values.ravel(), minlength=s * size * size).reshape(s, size, size)
+            free = self.free_index
+            K = K[:, free[:, None], free[None, :]]
+            return K, np.einsum("pii->pi", K)
         parts = [self.k6[poses].reshape(s, -1)[:, self._valid_flex]]
         if self.axial.a.size:
-            parts.append(self.k4[poses].reshape(s, -1)[:, self._valid_axial] * on[:, self.axial_entry_member])
+            parts.append(self.k4[poses].reshape(s, -1)[:, self._valid_axial] * on[:, self._axial_member])
         values = np.concatenate(parts, axis=1)
         m = self.m
         if self.dense:
-            index = np.concatenate([self.flex_rows * m + self.flex_cols, self.axial_rows * m + self.axial_cols])
-            index = index[None, :] + (np.arange(s) * m * m)[:, None]
+            index = self._entries + self._offset(s, m * m)
             K = np.bincount(index.ravel(), weights=values.ravel(), minlength=s * m * m).reshape(s, m, m)
             return K, np.einsum("pii->pi", K)
         data = self.pattern.assemble(values)
@@ -177,7 +244,7 @@ class System:
         return Preconditioner(self, data, diagonal, shift)
 
     # ---- the solve ----------------------------------------------------------------------------
-    def solve(self, poses, on, load, first, refinement_steps, data, diagonal):
+    def solve(self, poses, on, load, first, refinement_steps, M):
         """Displacements (s, 3n) in extended precision, the preconditioner and each pose's
         residual history (inf-norm of r after every step).  ``load`` is what the residual
         balances the element forces against; ``first`` the right-hand side of the first solve
@@ -185,42 +252,47 @@ class System:
         s, m = len(poses), self.m
         u = np.zeros((s, self.size), dtype=np.longdouble)
         if m == 0:
-            return u, None, [[] for _ in range(s)]
+            return u, [[] for _ in range(s)]
         free = self.free_index
-        M = self.factor(data, diagonal)
+        sel = self.select(poses)
         x = M.apply(first[:, free]).astype(np.longdouble)
 
         def residual(x):
             u[:, free] = x
-            return (load - self.internal(u, poses, on))[:, free]
+            return (load - self.internal(u, sel, on))[:, free]
 
         history = [[] for _ in range(s)]
         previous = np.full(s, np.inf)
         going = np.ones(s, dtype=bool)
-        size = np.zeros(s)
         for step in range(MAX_REFINEMENT):
             r = residual(x)
-            for p, value in zip(np.flatnonzero(going), np.abs(r[going]).max(axis=1, initial=0.0)):
-                history[p].append(float(value))
+            norms = np.abs(r).max(axis=1).tolist()
+            for p in np.flatnonzero(going).tolist():
+                history[p].append(norms[p])
             dx = M.apply(r)
-            size = np.abs(dx).max(axis=1, initial=0.0)
-            scale = np.abs(x).max(axis=1, initial=0.0).astype(float)
-            stalled = going & (size > 0.5 * previous)       # refinement does not converge here
-            x[going & ~stalled] += dx[going & ~stalled]
-            previous = np.where(stalled, previous, size)
-            going &= ~stalled
+            size = np.abs(dx).max(axis=1)
+            take = going & ~(size > 0.5 * previous)        # refinement stalls here: stop it
+            if take.all():
+                x += dx
+            else:
+                x[take] += dx[take]
+            previous = np.where(take, size, previous)
+            going = take
             if step + 1 >= refinement_steps:
-                going &= ~(size <= 4e-16 * scale)
+                going &= size > 4e-16 * np.abs(x).max(axis=1)
             if not going.any():
                 break
         hard = np.flatnonzero(previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float))
         if hard.size:
             x[hard] = self._cg(poses[hard], on[hard], load[hard], x[hard], M, hard, history)
         u[:, free] = x
-        return u, M, history
+        return u, history
 
     def _cg(self, poses, on, load, x, M_all, rows, history):
-        """Preconditioned conjugate gradients on the exact element equations of some poses."""
+        """Preconditioned conjugate gradients on the exact element equations of some poses.
+
+        If the LU of the rounded matrix is indefinite in a mode it cannot resolve (CG breaks down
+        or stalls), CG restarts once from its best iterate with the LU of K + 1e-14 diag(K)."""
         free, s = self.free_index, len(poses)
         full = np.zeros((s, self.size), dtype=np.longdouble)
 
@@ -229,46 +301,50 @@ class System:
             full[:, free] = v
             return self.internal(full.astype(dtype, copy=False), poses, on, dtype is np.longdouble)[:, free]
 
-        def precondition(r):
-            z = np.zeros((M_all.s, self.m))
+        def precondition(M, r):
+            z = np.zeros((M.s, self.m))
             z[rows] = r
-            return M_all.apply(z)[rows]
+            return M.apply(z)[rows]
 
-        for attempt in range(2):
-            r = load[:, free] - apply_A(x, np.longdouble)
-            z = precondition(r)
+        f = load[:, free]
+        done = np.zeros(s, dtype=bool)
+        for M in (M_all, None):
+            M = M if M is not None else M_all.shifted(1e-14)
+            r = f - apply_A(x, np.longdouble)
+            z = precondition(M, r)
             p, rz = z.copy(), (r * z).sum(axis=1)
             best = np.full(s, np.inf)
+            best_x = x.copy()
             since = np.zeros(s, dtype=int)
-            active = np.ones(s, dtype=bool)
-            broke = False
+            going = ~done
             for _ in range(CG_MAX):
                 Ap = apply_A(p, float)
                 pAp = (p * Ap).sum(axis=1)
-                if np.any((pAp <= 0) & active) or np.any((rz <= 0) & active):
-                    broke = True
+                going &= (pAp > 0) & (rz > 0)              # breakdown: indefinite preconditioner
+                if not going.any():
                     break
-                alpha = np.where(active, rz / np.where(active, pAp, 1.0), 0.0)
+                alpha = np.where(going, rz / np.where(going, pAp, 1.0), 0.0)
                 x = x + alpha[:, None] * p
-                r = load[:, free] - apply_A(x, np.longdouble)
-                z = precondition(r)
+                r = f - apply_A(x, np.longdouble)
+                z = precondition(M, r)
                 size = np.abs(z).max(axis=1) / np.maximum(np.abs(x).max(axis=1).astype(float), 1e-300)
-                for j in np.flatnonzero(active):
+                for j in np.flatnonzero(going):
                     history[rows[j]].append(float(np.abs(r[j]).max()))
-                improved = size < 0.5 * best
+                improved = going & (size < 0.5 * best)
+                best_x[improved] = x[improved]
                 since = np.where(improved, 0, since + 1)
                 best = np.where(improved, size, best)
-                active &= ~((size <= CG_TOL) | ((since > 25) & (best <= 1e-9)))
-                if not active.any():
+                done |= going & (size <= CG_TOL)
+                going &= ~done & (since <= 60)
+                if not going.any():
                     break
                 rz_new = (r * z).sum(axis=1)
-                beta = np.where(active, rz_new / np.where(rz != 0, rz, 1.0), 0.0)
+                beta = np.where(going, rz_new / np.where(rz != 0, rz, 1.0), 0.0)
                 p = z + beta[:, None] * p
                 rz = rz_new
-            if not broke:
-                return x
-            # the LU of the rounded matrix is indefinite in a mode it cannot resolve: shift it
-            M_all = M_all.shifted(1e-12)
+            x = np.where(done[:, None], x, best_x)
+            if done.all():
+                break
         return x
 
 
@@ -280,12 +356,18 @@ class Preconditioner:
         self.system, self.data, self.diagonal = system, data, diagonal
         self.s, self.m = diagonal.shape
         self.scale = scale = 1.0 / np.sqrt(diagonal)
+        self.inverse_failed = False
         if system.dense:
             scaled = data * scale[:, :, None] * scale[:, None, :]
             if shift:
                 scaled = scaled + shift * np.eye(self.m)
             self.scaled = scaled
-            self.inverse = np.linalg.inv(scaled)
+            try:
+                self.inverse = np.linalg.inv(scaled)
+            except np.linalg.LinAlgError:
+                self.inverse_failed = True
+                self.inverse = np.zeros_like(scaled)
+            self.unscaled_inverse = self.inverse * scale[:, :, None] * scale[:, None, :]
         else:
             pattern = system.pattern
             scaled = data * (scale[:, pattern.rows] * scale[:, pattern.cols])
@@ -297,17 +379,23 @@ class Preconditioner:
             self.lu = spla.splu(self.scaled, permc_spec="NATURAL", diag_pivot_thresh=0.01, relax=4, panel_size=8,
                                 options=dict(SymmetricMode=True))
 
+    def uncertain(self):
+        """(s,) True where the matrix may be singular: dense, unless the exact 1-norm condition
+        number of the scaled matrix is below 1e10 (then it certainly is not); sparse, always."""
+        if not self.system.dense or self.inverse_failed:
+            return np.ones(self.s, dtype=bool)
+        norm = np.abs(self.scaled).sum(axis=1).max(axis=1)
+        norm_inv = np.abs(self.inverse).sum(axis=1).max(axis=1)
+        return ~(norm * norm_inv < 1e10)
+
     def shifted(self, shift):
         return Preconditioner(self.system, self.data, self.diagonal, shift)
 
     def apply(self, r):
         r = np.asarray(r, dtype=float)
-        z = self.scale * r
         if self.system.dense:
-            z = np.einsum("pij,pj->pi", self.inverse, z)
-        else:
-            z = self.lu.solve(z.ravel()).reshape(self.s, self.m)
-        return self.scale * z
+            return (self.unscaled_inverse @ r[:, :, None])[:, :, 0]
+        return self.scale * self.lu.solve((self.scale * r).ravel()).reshape(self.s, self.m)
 
     def conditioning(self, history) -> Conditioning:
         """1-norm condition numbers of the (single pose's) matrix, unscaled and scaled: exact from

@@ -67,6 +67,7 @@ class Kinematics:
         self.fixed, self.held_rotation = fixed, held_rotation
         self.flex_a, self.flex_b, self.flex_release = flex_a, flex_b, flex_release
         self.axial_a, self.axial_b = axial_a, axial_b
+        self.members = np.maximum(self.members, 1)
         # columns: Ux, Uy, rotation (scaled) of each body; bodies no element turns have no rotation
         keep = np.ones((self.nbody, 3), dtype=bool)
         keep[:, 2] = has_rot
@@ -76,94 +77,88 @@ class Kinematics:
         self._rows()
 
     def _rows(self):
-        """Row recipes: which node/body pairs each compatibility row involves (pose-independent)."""
-        fixed, nodes = self.fixed, self.nodes
-        kinds = []
-        sx = nodes[fixed[nodes, 0]]
-        sy = nodes[fixed[nodes, 1]]
-        sr = nodes[fixed[nodes, 2] & self.held_rotation[nodes]]
-        self.support = (sx, sy, sr)
-        rel = self.flex_release
-        self.only_b = np.flatnonzero(rel[:, 1] & ~rel[:, 0])
-        self.only_a = np.flatnonzero(rel[:, 0] & ~rel[:, 1])
-        self.both = np.flatnonzero(rel[:, 0] & rel[:, 1])
-        kinds += [sx.size, sy.size, sr.size, len(self.axial_a), 2 * self.only_b.size, 2 * self.only_a.size,
-                  self.both.size]
-        self.nrows = int(sum(kinds))
-        self.kinds = kinds
+        """Row recipes (pose-independent).  Every row is a sum of two terms ``sign * e . (motion of
+        body B at the position of node Q)`` (+ ``rho`` times B's rotation); e is a fixed axis, an
+        axial member's direction or a released element's chord, taken per pose."""
+        fixed, nodes, body = self.fixed, self.nodes, self.body
+        terms = []      # (body0, point0, sign0, body1, point1, sign1, ex, ey, rho, kind, index)
+
+        def add(b0, q0, b1, q1, ex, ey, rho=0.0, kind=0, index=None):
+            k = len(b0)
+            if k:
+                terms.append((b0, q0, np.ones(k), b1, q1, -np.ones(k), np.broadcast_to(ex, (k,)),
+                              np.broadcast_to(ey, (k,)), np.broadcast_to(rho, (k,)), np.full(k, kind),
+                              np.arange(k) if index is None else index))
+
+        none = -1
+        for j, (ex, ey) in enumerate(((1.0, 0.0), (0.0, 1.0))):
+            sel = nodes[fixed[nodes, j]]
+            add(body[sel], sel, np.full(sel.size, none), sel, ex, ey)
+        sel = nodes[fixed[nodes, 2] & self.held_rotation[nodes]]
+        add(body[sel], sel, np.full(sel.size, none), sel, 0.0, 0.0, rho=1.0)
+        a, b = self.axial_a, self.axial_b
+        add(body[b], b, body[a], a, 0.0, 0.0, kind=1)
+        rel, fa, fb = self.flex_release, self.flex_a, self.flex_b
+        for g, moving, carrier in ((np.flatnonzero(rel[:, 1] & ~rel[:, 0]), fb, fa),
+                                   (np.flatnonzero(rel[:, 0] & ~rel[:, 1]), fa, fb)):
+            for ex, ey in ((1.0, 0.0), (0.0, 1.0)):
+                m = moving[g]
+                add(body[m], m, body[carrier[g]], m, ex, ey)
+        g = np.flatnonzero(rel[:, 0] & rel[:, 1])
+        add(body[fb[g]], fb[g], body[fa[g]], fa[g], 0.0, 0.0, kind=2, index=g)
+        if not terms:
+            self.nrows = 0
+            return
+        cols = [np.concatenate([t[i] for t in terms]) for i in range(11)]
+        b0, q0, s0, b1, q1, s1, ex, ey, rho, kind, index = cols
+        self.nrows = R = b0.size
+        self.row_ex, self.row_ey, self.row_rho = ex.astype(float), ey.astype(float), rho.astype(float)
+        self.axial_rows, self.axial_index = np.flatnonzero(kind == 1), index[kind == 1]
+        self.chord_rows, self.chord_index = np.flatnonzero(kind == 2), index[kind == 2]
+        second = b1 >= 0
+        self.term_body = np.stack([b0, np.where(second, b1, 0)], axis=1)       # (R, 2)
+        self.term_point = np.stack([q0, q1], axis=1)
+        self.term_sign = np.stack([s0, np.where(second, s1, 0.0)], axis=1)
+        col = self.column.reshape(-1, 3)[self.term_body]                    # (R, 2, 3)
+        ok = col >= 0
+        self.flat_cols = np.where(ok, col, 0).reshape(R, 6)
+        self.flat_ok = ok.reshape(R, 6)
 
     # ---- per pose -------------------------------------------------------------------------------
     def matrix(self, xy, axial_on, flex_dx, flex_dy, axial_e):
         """Row-normalised C (s, rows, cols) for s poses; axial_on (s, na) marks the members that
         constrain (taut strings, springs with k > 0, trusses)."""
-        s = xy.shape[0]
-        nodes, body = self.nodes, self.body
+        s, nodes, R = xy.shape[0], self.nodes, self.nrows
         ref = np.zeros((s, self.nbody, 2))
-        np.add.at(ref, (slice(None), body[nodes]), xy[:, nodes])
-        ref /= np.maximum(self.members, 1)[None, :, None]
+        for j in (0, 1):
+            ref[..., j] = (np.bincount(np.tile(self.body[nodes], s) + np.repeat(np.arange(s), nodes.size) * self.nbody,
+                                       weights=xy[:, nodes, j].ravel(), minlength=s * self.nbody)
+                           .reshape(s, self.nbody) / self.members)
         pts = xy[:, nodes]
         ell = np.hypot(*(pts.max(axis=1) - pts.min(axis=1)).T) if nodes.size else np.ones(s)
-        ell = np.where(ell > 0, ell, 1.0)[:, None]
-        self._ref, self._ell = ref, ell
-        rows, cols, vals = [], [], []
-        count = [0]
-
-        def add(col_list, val_list):
-            k = val_list[0].shape[1]
-            r = np.arange(count[0], count[0] + k)
-            count[0] += k
-            for c, v in zip(col_list, val_list):
-                rows.append(np.broadcast_to(r, v.shape))
-                cols.append(np.broadcast_to(c, v.shape))
-                vals.append(v)
-
-        def motion(bodies, px, py, direction):
-            """Columns and values of (ex, ey) . motion of ``bodies`` at points (px, py) (s, k)."""
-            ex, ey = direction
-            base = 3 * bodies
-            arm = (ex * -(py - ref[:, bodies, 1]) + ey * (px - ref[:, bodies, 0])) / ell
-            return [base, base + 1, base + 2], [np.broadcast_to(ex, arm.shape), np.broadcast_to(ey, arm.shape), arm]
-
-        sx, sy, sr = self.support
-        one, zero = np.ones((s, 1)), np.zeros((s, 1))
-        for group, direction in ((sx, (one, zero)), (sy, (zero, one))):
-            if group.size:
-                c, v = motion(body[group], xy[:, group, 0], xy[:, group, 1], direction)
-                add(c, v)
-        if sr.size:
-            add([3 * body[sr] + 2], [np.ones((s, sr.size))])
-        na = len(self.axial_a)
-        if na:
-            a, b = self.axial_a, self.axial_b
-            e = axial_e * axial_on[..., None]
-            cb, vb = motion(body[b], xy[:, b, 0], xy[:, b, 1], (e[..., 0], e[..., 1]))
-            ca, va = motion(body[a], xy[:, a, 0], xy[:, a, 1], (-e[..., 0], -e[..., 1]))
-            add(cb + ca, vb + va)
-        for group, moving, carrier in ((self.only_b, self.flex_b, self.flex_a), (self.only_a, self.flex_a, self.flex_b)):
-            if group.size:
-                m, c = moving[group], carrier[group]
-                for direction in ((one, zero), (zero, one)):
-                    cm, vm = motion(body[m], xy[:, m, 0], xy[:, m, 1], direction)
-                    cc, vc = motion(body[c], xy[:, m, 0], xy[:, m, 1], (-direction[0], -direction[1]))
-                    add(cm + cc, vm + vc)
-        if self.both.size:
-            g = self.both
-            a, b = self.flex_a[g], self.flex_b[g]
-            norm = np.hypot(flex_dx[:, g], flex_dy[:, g])
-            ex, ey = flex_dx[:, g] / norm, flex_dy[:, g] / norm
-            cb, vb = motion(body[b], xy[:, b, 0], xy[:, b, 1], (ex, ey))
-            ca, va = motion(body[a], xy[:, a, 0], xy[:, a, 1], (-ex, -ey))
-            add(cb + ca, vb + va)
-        R = count[0]
-        if not vals:
+        ell = np.where(ell > 0, ell, 1.0)
+        self._ref, self._ell = ref, ell[:, None]
+        if R == 0:
             return np.zeros((s, 0, self.ncols))
-        r = np.concatenate([x.ravel() for x in rows])
-        c = self.column[np.concatenate([x.ravel() for x in cols])]
-        v = np.concatenate([np.broadcast_to(x, x.shape).ravel() for x in vals])
-        p = np.concatenate([np.broadcast_to(np.arange(s)[:, None], x.shape).ravel() for x in vals])
-        ok = c >= 0
-        flat = np.bincount((p * R + r)[ok] * self.ncols + c[ok], weights=v[ok], minlength=s * R * self.ncols)
-        C = flat.reshape(s, R, self.ncols)
+        ex = np.broadcast_to(self.row_ex, (s, R)).copy()
+        ey = np.broadcast_to(self.row_ey, (s, R)).copy()
+        if self.axial_rows.size:
+            on = axial_on[:, self.axial_index]
+            ex[:, self.axial_rows] = axial_e[:, self.axial_index, 0] * on
+            ey[:, self.axial_rows] = axial_e[:, self.axial_index, 1] * on
+        if self.chord_rows.size:
+            dx, dy = flex_dx[:, self.chord_index], flex_dy[:, self.chord_index]
+            norm = np.hypot(dx, dy)
+            ex[:, self.chord_rows], ey[:, self.chord_rows] = dx / norm, dy / norm
+        point = xy[:, self.term_point]                                      # (s, R, 2, 2)
+        rel = point - ref[:, self.term_body]
+        sign = self.term_sign
+        arm = (ex[..., None] * -rel[..., 1] + ey[..., None] * rel[..., 0]) / ell[:, None, None] + self.row_rho[:, None]
+        values = np.stack([sign * ex[..., None], sign * ey[..., None], sign * arm], axis=-1)   # (s, R, 2, 3)
+        values = values.reshape(s, R, 6)
+        index = (np.arange(s)[:, None, None] * R + np.arange(R)[None, :, None]) * self.ncols + self.flat_cols
+        ok = np.broadcast_to(self.flat_ok, values.shape)
+        C = np.bincount(index[ok], weights=values[ok], minlength=s * R * self.ncols).reshape(s, R, self.ncols)
         norm = np.sqrt((C * C).sum(axis=2, keepdims=True))
         return np.divide(C, norm, out=np.zeros_like(C), where=norm > 0)
 

@@ -61,54 +61,60 @@ class MemberLoads:
 class FlexuralElements:
     """Kept beams (first ``n_keep``, in beam order ``keep``) followed by one element per chain."""
 
-    def __init__(self, cf, xy, chains: ChainTopology):
+    def __init__(self, cf, xy, chains: ChainTopology, beam_geometry=None):
         P, nb = xy.shape[0], len(cf.beam_names)
         self.P = P
-        self.length, self.cos, self.sin = geometry(xy, cf.beam_nodes)
-        L = self.length
-        self.loads = MemberLoads(cf, L, self.cos, self.sin) if cf.load_beam.size else None
-        keep = np.flatnonzero(~chains.in_chain)
+        self.length, self.cos, self.sin = L, cos, sin = beam_geometry or geometry(xy, cf.beam_nodes)
+        self.loads = MemberLoads(cf, L, cos, sin) if cf.load_beam.size else None
+        self.has_loads = self.loads is not None
+        self.chains = None
+        if chains.count:
+            keep = np.flatnonzero(~chains.in_chain)
+            Lk, ck, sk = L[:, keep], cos[:, keep], sin[:, keep]
+        else:
+            keep, Lk, ck, sk = np.arange(nb), L, cos, sin
         self.keep, self.n_keep = keep, keep.size
-        Lk = L[:, keep]
-        ck, sk = self.cos[:, keep], self.sin[:, keep]
-        k = el.rotate_sym(el.stiffness_local(cf.beam_EA[keep], cf.beam_EI[keep], cf.beam_kGA[keep], Lk), ck, sk)
+        EA, EI, kGA = cf.beam_EA[keep], cf.beam_EI[keep], cf.beam_kGA[keep]
+        k = el.rotate_sym(el.stiffness_local(EA, EI, kGA, Lk), ck, sk)
         a, b = cf.beam_nodes[keep, 0], cf.beam_nodes[keep, 1]
         dx, dy = Lk * ck, Lk * sk
         release = cf.beam_release[keep]
-        self.chains = None
         if chains.count:
-            flex = el.cantilever_local(cf.beam_EA, cf.beam_EI, cf.beam_kGA, L)
-            self.chains = ce = ChainElements(chains, xy, flex, self.cos, self.sin)
+            self.chains = ce = ChainElements(chains, xy, cf, L, cos, sin)
             k = np.concatenate([k, ce.k], axis=1)
             a = np.concatenate([a, chains.ends[:, 0]])
             b = np.concatenate([b, chains.ends[:, 1]])
             dx, dy = np.concatenate([dx, ce.dx], axis=1), np.concatenate([dy, ce.dy], axis=1)
             release = np.concatenate([release, chains.release])
         self.a, self.b, self.k, self.dx, self.dy, self.release = a, b, k, dx, dy, release
-        nf = a.size
-        self.released = np.flatnonzero(release.any(axis=1))
         self.k_rel = k
-        if self.released.size:
-            r = self.released
-            self.k_rel = k.copy()
-            k_rel, self._kV, self._S_inv = el.release_projection(k[:, r], dx[:, r], dy[:, r], release[r])
-            self.k_rel[:, r] = k_rel
+        at_a, at_b = release[:, 0], release[:, 1]
+        only_b = np.flatnonzero(at_b & ~at_a)
+        if only_b.size or at_a.any():
+            self.k_rel = k_rel = k.copy()
+        if only_b.size:         # a release at b alone: the Schur complement on b's rotation
+            kb = k[:, only_b]
+            k_rel[:, only_b] = kb - kb[..., :, 2:3] * kb[..., 2:3, :] / kb[..., 2:3, 2:3]
+        general = np.flatnonzero(at_a)
+        if general.size:
+            k_rel[:, general], kV, S_inv = el.release_projection(k[:, general], dx[:, general], dy[:, general],
+                                                                 release[general])
         # member point loads: W_b = k_rel d + w0, and the nodal loads f_eq they amount to
-        self.w0 = np.zeros((P, nf, 3))
-        self.load_a = np.zeros((P, nf, 3))
-        self.has_loads = self.loads is not None
         if self.has_loads:
-            d_q, moment = self.loads.on_beams(cf, L, self.cos, self.sin, nb)
+            nf, nk = a.size, self.n_keep
+            self.w0 = np.zeros((P, nf, 3))
+            self.load_a = np.zeros((P, nf, 3))
+            d_q, moment = self.loads.on_beams(cf, L, cos, sin, nb)
             d_q, moment = d_q[:, keep], moment[:, keep]       # loaded beams are never in a chain
-            w0 = -(self.k_rel[:, :self.n_keep] @ d_q[..., None])[..., 0]
-            if self.released.size:
-                r = self.released[self.released < self.n_keep]
-                j = np.searchsorted(self.released, r)
+            w0 = -(self.k_rel[:, :nk] @ d_q[..., None])[..., 0]
+            r = general[general < nk]
+            if r.size:              # a release at a: zero moment there, whatever the loads
                 c = np.zeros((P, r.size, 2))
-                c[..., 1] = -moment[:, r, 2] * release[r, 0]      # a release at a: zero moment there
-                w0[:, r] += (self._kV[:, j] @ (self._S_inv[:, j] @ c[..., None]))[..., 0]
-            self.w0[:, :self.n_keep] = w0
-            self.load_a[:, :self.n_keep] = moment
+                c[..., 1] = -moment[:, r, 2]
+                j = np.searchsorted(general, r)
+                w0[:, r] += (kV[:, j] @ (S_inv[:, j] @ c[..., None]))[..., 0]
+            self.w0[:, :nk] = w0
+            self.load_a[:, :nk] = moment
 
     def equivalent_loads(self):
         """(P, nf, 6) nodal loads equivalent to the member loads: [load about a + G^T w0, -w0]."""
@@ -159,6 +165,7 @@ class AxialElements:
         self.n0 = cf.axial_n0
         self.a, self.b = cf.axial_nodes[:, 0], cf.axial_nodes[:, 1]
         self.is_string = np.array([kind == "string" for kind in cf.axial_kind], dtype=bool)
+        self.pretensioned = bool(np.any(self.n0))
 
     def matrices(self):
         """(P, na, 4, 4) stiffness in the translations (xa, ya, xb, yb)."""

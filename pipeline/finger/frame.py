@@ -78,38 +78,40 @@ def tip_force_vectors(theta1, theta2, loads) -> np.ndarray:
 def build_finger_frame(pose, sections: FingerSections, loads, material, string_material, theory: str) -> FingerFrame:
     frame = Frame(theory=theory)
     pts = pose.points
-    recipe = {}
-    for name in ("A", "B", "H", "J", "K", "C", "E", "D", "F", "G", "I"):
-        frame.add_node(name, *pts[name], fix=("x", "y", "rz") if name == "A" else ())
-        recipe[name] = (name, name, 0.0)
+    joints = ("A", "B", "H", "J", "K", "C", "E", "D", "F", "G", "I")
+    frame.add_nodes(joints, [float(pts[n][0]) for n in joints], [float(pts[n][1]) for n in joints])
+    frame.fix("A", "x", "y", "rz")
+    recipe = {name: (name, name, 0.0) for name in joints}
     element_part, element_section, bone_elements = {}, {}, {}
-
-    def beam(name, start, end, section, part, release=()):
-        frame.add_beam(name, start, end, section, material, release=release)
-        element_part[name] = part
-        element_section[name] = section
-
-    def stepped(start, end, chain, part, release_end=False):
-        """Elements start->end, one per section, with interior nodes evenly spaced."""
+    # every member start->end as elements, one per section, with interior nodes evenly spaced; a
+    # bone that ends at a pin is released there.  Gathered first, then added in two bulk calls.
+    runs = [(start, end, sections.bones[part], part, end in PINS) for part, (start, end) in BONES.items()]
+    runs.append(("J", "K", sections.tip, "distal", False))
+    runs += [(start, end, sections.arms[f"{start}{end}"], part, False)
+             for part, arms in ARMS.items() for start, end in arms]
+    node_names, xs, ys = [], [], []
+    names, starts, ends, chain_sections, releases = [], [], [], [], []
+    for start, end, chain, part, release_end in runs:
         n = len(chain)
-        a, b = pts[start], pts[end]
-        nodes = [start] + [f"{start}{end}#{i}" for i in range(1, n)] + [end]
-        for i in range(1, n):
-            frame.add_node(nodes[i], *(a + (b - a) * i / n))
-            recipe[nodes[i]] = (start, end, i / n)
-        names = []
-        for i, section in enumerate(chain):
-            name = f"{start}{end}.{i + 1}"
-            beam(name, nodes[i], nodes[i + 1], section, part, ("end",) if release_end and i == n - 1 else ())
-            names.append(name)
-        return names
-
-    for part, (start, end) in BONES.items():
-        bone_elements[part] = stepped(start, end, sections.bones[part], part, release_end=end in PINS)
-    stepped("J", "K", sections.tip, "distal")
-    for part, arms in ARMS.items():
-        for start, end in arms:
-            stepped(start, end, sections.arms[f"{start}{end}"], part)
+        (ax, ay), (bx, by) = map(float, pts[start]), map(float, pts[end])
+        inner = [f"{start}{end}#{i}" for i in range(1, n)]
+        node_names += inner
+        xs += [ax + (bx - ax) * i / n for i in range(1, n)]
+        ys += [ay + (by - ay) * i / n for i in range(1, n)]
+        recipe.update((inner[i - 1], (start, end, i / n)) for i in range(1, n))
+        run = [f"{start}{end}.{i + 1}" for i in range(n)]
+        along = [start, *inner, end]
+        names += run
+        starts += along[:-1]
+        ends += along[1:]
+        chain_sections += chain
+        releases += [()] * (n - 1) + [("end",) if release_end else ()]
+        element_part.update(dict.fromkeys(run, part))
+        element_section.update(zip(run, chain))
+        if (start, end) in BONES.values():
+            bone_elements[part] = run
+    frame.add_nodes(node_names, xs, ys)
+    frame.add_beams(names, starts, ends, chain_sections, material, releases)
 
     string = string_section(loads.string_diameter)
     for a, b in (("C", "D"), ("D", "G")):
