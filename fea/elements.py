@@ -218,12 +218,18 @@ def rotate_sym(terms, cos, sin):
 
 def transport_flexibility(C, hx, hy):
     """H^T C H for the wrench transport H = I + e_rz h'^T, h' = (-hy, hx, 0): the flexibility C
-    (at a point Q) seen at a point b with r_b - r_Q = (hx, hy).  Every term is the flexibility of
-    the same material seen through a lever arm; summing them over elements is exact."""
-    col = C[..., :, 2]                                   # C e_rz
-    h = np.stack([-hy, hx, np.zeros_like(hx)], axis=-1)
-    out = C + h[..., :, None] * col[..., None, :] + col[..., :, None] * h[..., None, :]
-    out += C[..., 2, 2][..., None, None] * h[..., :, None] * h[..., None, :]
+    (at a point Q, symmetric) seen at a point b with r_b - r_Q = (hx, hy).  Every term is the
+    flexibility of the same material seen through a lever arm; summing them over elements is exact."""
+    cxr, cyr, crr = C[..., 0, 2], C[..., 1, 2], C[..., 2, 2]
+    out = C.copy()
+    xr = cxr - hy * crr                 # column rz: C e + (e^T C e) h'
+    yr = cyr + hx * crr
+    out[..., 0, 2] = out[..., 2, 0] = xr
+    out[..., 1, 2] = out[..., 2, 1] = yr
+    out[..., 0, 0] += -hy * (cxr + xr)
+    out[..., 1, 1] += hx * (cyr + yr)
+    xy = out[..., 0, 1] + hx * cxr - hy * yr
+    out[..., 0, 1] = out[..., 1, 0] = xy
     return out
 
 
@@ -263,15 +269,16 @@ def release_projection(k, dx, dy, release):
 
 
 def deformation_matrix(k, dx, dy):
-    """The 6x6 global stiffness B^T k B (..., 6, 6) of a flexural element, B = [-G, I]."""
-    g = np.stack([-dy, dx], axis=-1)
-    kG = k.copy()
-    kG[..., :, 2] += (k[..., :, :2] @ g[..., :, None])[..., 0]       # k G
-    top = kG.copy()
-    top[..., 2, :] += (g[..., None, :] @ kG[..., :2, :])[..., 0, :]   # G^T k G
+    """The 6x6 global stiffness B^T k B (..., 6, 6) of a flexural element, B = [-G, I]
+    (k symmetric)."""
     out = np.empty(k.shape[:-2] + (6, 6))
-    out[..., :3, :3] = top
+    kG = out[..., 3:, :3]                       # -k G, filled in place
+    kG[...] = k
+    kG[..., :, 2] += k[..., :, 1] * dx[..., None] - k[..., :, 0] * dy[..., None]   # k G
+    top = out[..., :3, :3]
+    top[...] = kG
+    top[..., 2, :] += kG[..., 1, :] * dx[..., None] - kG[..., 0, :] * dy[..., None]  # G^T k G
     out[..., :3, 3:] = -np.swapaxes(kG, -1, -2)
-    out[..., 3:, :3] = -kG
+    kG *= -1.0
     out[..., 3:, 3:] = k
     return out

@@ -14,6 +14,7 @@ default 5/6).  Materials: ``E`` (MPa) and ``G`` or ``nu``.
 from __future__ import annotations
 
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -148,6 +149,10 @@ class Frame:
     # finger frame has one section object per element, so this halves the cost of building it.
     _sections: dict = field(default_factory=dict, repr=False, compare=False)    # id -> (section, A, I, kappa)
     _materials: dict = field(default_factory=dict, repr=False, compare=False)   # id -> (material, E, G)
+    # every beam added, in order, with its validated numbers: compile() reads them from here while
+    # the beams in ``members`` are still exactly these objects (checked by identity; a member
+    # replaced or removed by hand sends compile() back to reading the objects)
+    _beam_log: tuple = field(default_factory=lambda: ([], [], [], [], [], []), repr=False, compare=False)
 
     def __post_init__(self):
         if self.theory not in THEORIES:
@@ -190,8 +195,10 @@ class Frame:
             release = ()
         if theory is not None and theory not in THEORIES:
             raise FrameInputError(f"theory = {theory!r} of '{name}' must be one of {THEORIES}")
-        self._validate_beam_data(section, material, name)
-        return self._add(Member(name, "beam", start, end, section, material, release, theory))
+        hit, mat = self._section(section, name), self._material(material, name)
+        member = self._add(Member(name, "beam", start, end, section, material, release, theory))
+        self._log_beams([member], [hit], mat, theory)
+        return member
 
     def add_truss(self, name, start, end, section, material) -> Member:
         self._area(section, name)
@@ -231,26 +238,26 @@ class Frame:
             raise FrameInputError(f"beam chain '{name}' would reuse the name '{sorted(clash)[0]}'")
         # bulk insertion: one validation for the whole chain instead of one per element
         self.nodes.update((node_names[i], Node(node_names[i], xs[i], ys[i])) for i in range(1, segments))
-        self.members.update(
-            (element_names[i], Member(element_names[i], "beam", node_names[i], node_names[i + 1], section, material,
-                                      (), theory)) for i in range(segments))
+        members = [Member._make(element_names[i], "beam", node_names[i], node_names[i + 1], section, material, (),
+                                theory) for i in range(segments)]
+        self.members.update(zip(element_names, members))
+        self._log_beams(members, [self._section(section, name)] * segments, self._material(material, name), theory)
         return element_names
 
     def add_nodes(self, names, xs, ys) -> None:
         """Many free nodes at once (names, x and y sequences of one length); fix supports with
         :meth:`fix`.  Refused as a whole, with the first bad entry named."""
-        names = list(names)
-        xs, ys = np.asarray(xs, dtype=float).ravel(), np.asarray(ys, dtype=float).ravel()
-        if not len(names) == xs.size == ys.size:
-            raise FrameInputError(f"add_nodes: {len(names)} names but {xs.size} x and {ys.size} y values")
-        bad = np.flatnonzero(~(np.isfinite(xs) & np.isfinite(ys)))
-        if bad.size:
-            i = int(bad[0])
-            raise FrameInputError(f"{'x' if not np.isfinite(xs[i]) else 'y'} of node '{names[i]}' = "
-                                  f"{xs[i] if not np.isfinite(xs[i]) else ys[i]!r} must be finite")
+        names, xs, ys = list(names), list(xs), list(ys)
+        if not len(names) == len(xs) == len(ys):
+            raise FrameInputError(f"add_nodes: {len(names)} names but {len(xs)} x and {len(ys)} y values")
+        finite = math.isfinite
+        if not (all(type(v) is float for v in xs) and all(type(v) is float for v in ys)
+                and all(map(finite, xs)) and all(map(finite, ys))):
+            xs = [_number(f"x of node '{n}'", v) for n, v in zip(names, xs)]
+            ys = [_number(f"y of node '{n}'", v) for n, v in zip(names, ys)]
         self._check_new_names(names, self.nodes, "node name")
         make = Node._make
-        self.nodes.update((n, make(n, x, y)) for n, x, y in zip(names, xs.tolist(), ys.tolist()))
+        self.nodes.update(zip(names, [make(n, x, y) for n, x, y in zip(names, xs, ys)]))
 
     def add_beams(self, names, starts, ends, sections, material, releases=None, theory=None) -> None:
         """Many beams at once: names[i] from starts[i] to ends[i] with sections[i] (one section for
@@ -258,40 +265,61 @@ class Frame:
         Validation as in add_beam (each section and material object once), refused as a whole."""
         names, starts, ends = list(names), list(starts), list(ends)
         count = len(names)
+        if not count:
+            return
         sections = list(sections) if isinstance(sections, (list, tuple)) else [sections] * count
-        releases = [()] * count if releases is None else [
-            () if not r else tuple(sorted(set((r,) if isinstance(r, str) else r))) for r in releases]
+        if releases is None or not any(releases):
+            releases = [()] * count
+        else:
+            releases = [() if not r else tuple(sorted(set((r,) if isinstance(r, str) else r))) for r in releases]
+            for name, release in zip(names, releases):
+                for end_name in release:
+                    if end_name not in RELEASE_ENDS:
+                        raise FrameInputError(f"release {end_name!r} of '{name}' must be one of {RELEASE_ENDS}")
         if not count == len(starts) == len(ends) == len(sections) == len(releases):
             raise FrameInputError(f"add_beams: {count} names but {len(starts)} starts, {len(ends)} ends, "
                                   f"{len(sections)} sections and {len(releases)} releases")
         if theory is not None and theory not in THEORIES:
             raise FrameInputError(f"theory = {theory!r} of '{names[0]}' must be one of {THEORIES}")
-        for name, release in zip(names, releases):
-            for end_name in release:
-                if end_name not in RELEASE_ENDS:
-                    raise FrameInputError(f"release {end_name!r} of '{name}' must be one of {RELEASE_ENDS}")
         self._check_new_names(names, self.members, "element name")
         nodes = self.nodes
-        for name, a, b in zip(names, starts, ends):
-            if a not in nodes or b not in nodes:
+        try:
+            a_nodes, b_nodes = [nodes[a] for a in starts], [nodes[b] for b in ends]
+        except (KeyError, TypeError):
+            for name, a, b in zip(names, starts, ends):
                 self._node(a if a not in nodes else b, f"element '{name}'")
-        ax, ay = np.array([(nodes[a].x, nodes[a].y) for a in starts], dtype=float).reshape(-1, 2).T
-        bx, by = np.array([(nodes[b].x, nodes[b].y) for b in ends], dtype=float).reshape(-1, 2).T
-        short = np.flatnonzero(np.hypot(bx - ax, by - ay) <= 1e-12 * np.maximum(1.0, np.maximum(abs(ax), abs(ay))))
+            raise
+        ax = np.array([n.x for n in a_nodes], dtype=float)
+        ay = np.array([n.y for n in a_nodes], dtype=float)
+        length = np.hypot(np.array([n.x for n in b_nodes], dtype=float) - ax, np.array([n.y for n in b_nodes]) - ay)
+        short = np.flatnonzero(length <= 1e-12 * np.maximum(1.0, np.maximum(abs(ax), abs(ay))))
         if short.size:
             i = int(short[0])
             raise FrameInputError(f"element '{names[i]}' has zero length (nodes '{starts[i]}' and '{ends[i]}' coincide)")
         self._material(material, names[0] if names else "beams")
         self._sections_bulk(sections, names)
         make = Member._make
-        self.members.update((n, make(n, "beam", a, b, sec, material, r, theory))
-                            for n, a, b, sec, r in zip(names, starts, ends, sections, releases))
+        members = [make(n, "beam", a, b, sec, material, r, theory)
+                   for n, a, b, sec, r in zip(names, starts, ends, sections, releases)]
+        self.members.update(zip(names, members))
+        cache = self._sections
+        self._log_beams(members, [cache[id(sec)] for sec in sections], self._material(material, names[0]), theory)
+
+    def _log_beams(self, members, section_hits, material_hit, theory):
+        log = self._beam_log
+        log[0].extend(members)
+        log[1].extend(h[1] for h in section_hits)
+        log[2].extend(h[2] for h in section_hits)
+        log[3].extend(h[3] for h in section_hits)
+        log[4].extend([material_hit] * len(members))
+        log[5].extend([theory] * len(members))
 
     @staticmethod
     def _check_new_names(names, existing, what):
-        for name in names:
-            if not isinstance(name, str) or not name:
-                raise FrameInputError(f"{what} = {name!r} must be a non-empty string")
+        if not all(type(name) is str for name in names) or not all(names):
+            for name in names:
+                if not isinstance(name, str) or not name:
+                    raise FrameInputError(f"{what} = {name!r} must be a non-empty string")
         if len(set(names)) < len(names) or not existing.keys().isdisjoint(names):
             seen = set(existing)
             for name in names:
@@ -496,9 +524,33 @@ class CompiledFrame:
         )
 
     @staticmethod
-    def _beam_properties(frame, beams) -> np.ndarray:
+    def _logged_properties(frame, log) -> np.ndarray:
+        """_beam_properties from the frame's beam log (same numbers, no walk over the members)."""
+        _, area, inertia, kappa, mat, theories = log
+        if not mat:
+            return np.zeros((0, 3))
+        area, inertia, kappa = np.array(area, dtype=float), np.array(inertia, dtype=float), np.array(kappa, dtype=float)
+        if all(h is mat[0] for h in mat):
+            modulus, shear = mat[0][1], mat[0][2]
+        else:
+            modulus, shear = np.array([[h[1] for h in mat], [h[2] for h in mat]], dtype=float)
+        out = np.empty((area.size, 3))
+        out[:, 0] = modulus * area
+        out[:, 1] = modulus * inertia
+        if any(theories):
+            euler = np.array([(t or frame.theory) == "euler" for t in theories], dtype=bool)
+            out[:, 2] = np.where(euler, math.inf, kappa * shear * area)
+        else:
+            out[:, 2] = math.inf if frame.theory == "euler" else kappa * shear * area
+        return out
+
+    @classmethod
+    def _beam_properties(cls, frame, beams) -> np.ndarray:
         """(nb, 3) EA, EI, kGA (inf for Euler-Bernoulli) from the properties validated when the
         beams were added (a member put into ``members`` by hand is validated here)."""
+        log = frame._beam_log
+        if len(log[0]) == len(beams) and all(map(operator.is_, beams, log[0])):
+            return cls._logged_properties(frame, log)
         sections, materials = frame._sections, frame._materials
         sec = [sections.get(id(m.section)) for m in beams]
         mat = [materials.get(id(m.material)) for m in beams]
@@ -509,10 +561,19 @@ class CompiledFrame:
         if not beams:
             return np.zeros((0, 3))
         area, inertia, kappa = np.array([[h[1] for h in sec], [h[2] for h in sec], [h[3] for h in sec]], dtype=float)
-        modulus, shear = np.array([[h[1] for h in mat], [h[2] for h in mat]], dtype=float)
-        theory = frame.theory
-        euler = np.array([(m.theory or theory) == "euler" for m in beams], dtype=bool)
-        return np.stack([modulus * area, modulus * inertia, np.where(euler, math.inf, kappa * shear * area)], axis=1)
+        if all(h is mat[0] for h in mat):       # one material for every beam (the usual case)
+            modulus, shear = mat[0][1], mat[0][2]
+        else:
+            modulus, shear = np.array([[h[1] for h in mat], [h[2] for h in mat]], dtype=float)
+        out = np.empty((len(beams), 3))
+        out[:, 0] = modulus * area
+        out[:, 1] = modulus * inertia
+        if any(m.theory for m in beams):
+            euler = np.array([(m.theory or frame.theory) == "euler" for m in beams], dtype=bool)
+            out[:, 2] = np.where(euler, math.inf, kappa * shear * area)
+        else:
+            out[:, 2] = math.inf if frame.theory == "euler" else kappa * shear * area
+        return out
 
     @staticmethod
     def _area(section, owner):

@@ -40,7 +40,7 @@ def solve(frame: Frame, *, condense_chains: bool = True, refinement_steps: int =
     solution = solve_poses(cf, cf.xy[None], cf.nodal_force[None], options)
     sums = solution.equilibrium_sums[0]
     lb = cf.load_beam
-    beam_loads = {int(i): (cf.load_at[lb == i], solution.load_local[0][lb == i]) for i in np.unique(lb)}
+    beam_loads = {int(i): (cf.load_at[lb == i], solution.load_local[0][lb == i]) for i in np.unique(lb)} if lb.size else {}
     return FrameResult(
         node_names=cf.node_names, displacement_array=solution.displacements[0], reaction_array=solution.reactions[0],
         supported=cf.fixed.any(axis=1), beam_names=cf.beam_names, beam_end_local=solution.beam_end_local[0],

@@ -76,33 +76,47 @@ class ChainTopology:
             return
         new_chain = self._new_chain
         self.chain_of = np.cumsum(new_chain) - 1
-        counts = np.bincount(self.chain_of)
-        self.count = counts.size
-        self.start = np.concatenate([[0], np.cumsum(counts)])
+        first = np.flatnonzero(new_chain)
+        self.count = first.size
+        self.start = np.append(first, walk.size)
+        last = self.start[1:] - 1
         self.order, self.flip = walk, flip
         self.in_chain[walk] = True
-        entry = np.where(flip, end_of[walk], start_of[walk])
-        self.exit = np.where(flip, start_of[walk], end_of[walk])
-        first, last = self.start[:-1], self.start[1:] - 1
-        self.ends = np.stack([entry[first], self.exit[last]], axis=1)
         rel_first, rel_last = release[walk[first]], release[walk[last]]
-        self.release = np.stack([np.where(flip[first], rel_first[:, 1], rel_first[:, 0]),
-                                 np.where(flip[last], rel_last[:, 0], rel_last[:, 1])], axis=1)
+        self.ends = np.empty((first.size, 2), dtype=int)
+        self.release = np.empty((first.size, 2), dtype=bool)
+        if flip.any():
+            entry = np.where(flip, end_of[walk], start_of[walk])
+            self.exit = np.where(flip, start_of[walk], end_of[walk])
+            self.release[:, 0] = np.where(flip[first], rel_first[:, 1], rel_first[:, 0])
+            self.release[:, 1] = np.where(flip[last], rel_last[:, 0], rel_last[:, 1])
+        else:
+            entry, self.exit = start_of[walk], end_of[walk]
+            self.release[:, 0], self.release[:, 1] = rel_first[:, 0], rel_last[:, 1]
+        self.ends[:, 0], self.ends[:, 1] = entry[first], self.exit[last]
         is_last = np.zeros(walk.size, dtype=bool)
         is_last[last] = True
         self.interior_position = np.flatnonzero(~is_last)
         self.interior_nodes = self.exit[self.interior_position]
-        # rings (no end) were left out of the walk: their nodes are not interior after all
-        self.interior[:] = False
-        self.interior[self.interior_nodes] = True
+        if self.interior_nodes.size != nodes.size:
+            # rings (no end) were left out of the walk: their nodes are not interior after all
+            self.interior[:] = False
+            self.interior[self.interior_nodes] = True
 
     def _ordered(self, nb, pred_beam, succ_beam):
         """Chains whose elements all point the same way along the chain (the usual case: a member
-        split into elements start to end): rank every element by pointer jumping, O(log length)."""
-        pred = np.full(nb, -1)
-        pred[succ_beam] = pred_beam
+        split into elements start to end): rank every element by pointer jumping, O(log length);
+        elements also numbered along their chains need no ranking at all."""
         member = np.zeros(nb, dtype=bool)
         member[pred_beam] = member[succ_beam] = True
+        if np.array_equal(succ_beam, pred_beam + 1):
+            linked = np.zeros(nb, dtype=bool)               # has a predecessor in its chain
+            linked[succ_beam] = True
+            walk = np.flatnonzero(member)
+            self._new_chain = ~linked[walk]
+            return walk, np.zeros(walk.size, dtype=bool)
+        pred = np.full(nb, -1)
+        pred[succ_beam] = pred_beam
         beams = np.flatnonzero(member)
         head = np.where(pred[beams] < 0, beams, pred[beams])
         jump = pred[beams].copy()
@@ -178,32 +192,31 @@ class ChainElements:
         every chain element (global), from the chain-end wrench W (P, count, 3) the node b exerts
         on the chain and d0 = u_b - G u_a formed with the node rotations."""
         topo = self.topo
-        chain = topo.chain_of
-        # a released end: the chain's own end rotation follows from d = F W (its other parts are
-        # the nodes' displacements)
-        d = (self.F @ W[..., None])[..., 0]
-        delta = d - d0
-        g2 = self.dx**2 + self.dy**2
-        turn = -(delta[..., 0] * -self.dy + delta[..., 1] * self.dx)
-        beta = np.divide(turn, g2, out=np.zeros_like(turn), where=topo.release[:, 0] & (g2 > 0))
-        ua = u[:, topo.ends[:, 0]].copy()
-        ua[..., 2] += beta                                    # rotation of the chain at a
+        chain, first = topo.chain_of, topo.start[:-1]
+        ua = u[:, topo.ends[:, 0]]
+        if topo.release[:, 0].any():
+            # a released end: the chain's own end rotation follows from d = F W (its other parts
+            # are the nodes' displacements): d - d0 = -beta g, g = (-dy, dx, 1)
+            delta = (self.F @ W[..., None])[..., 0] - d0
+            g2 = self.dx**2 + self.dy**2
+            turn = delta[..., 0] * self.dy - delta[..., 1] * self.dx
+            ua[..., 2] += np.divide(turn, g2, out=np.zeros_like(turn), where=topo.release[:, 0] & (g2 > 0))
         cut = el.wrench_at(W[:, chain], self.h[..., 0], self.h[..., 1])          # at each element end
-        step = (self.C @ cut[..., None])[..., 0]              # element deformations
+        step = (self.C @ cut[..., None])[..., 0]              # element deformations, carried to a:
         x, y = self.q_rel[..., 0], self.q_rel[..., 1]
-        sums = np.stack([step[..., 0] + step[..., 2] * y, step[..., 1] - step[..., 2] * x, step[..., 2]], axis=-1)
-        total = np.cumsum(sums.astype(np.longdouble), axis=1)
-        before = np.concatenate([np.zeros_like(total[:, :1]), total], axis=1)[:, topo.start[:-1]]
-        total = (total - before[:, chain]).astype(float)
-        rot = total[..., 2]
-        ua_c = ua[:, chain]
-        moved = np.stack([ua_c[..., 0] - ua_c[..., 2] * y + total[..., 0] - y * rot,
-                          ua_c[..., 1] + ua_c[..., 2] * x + total[..., 1] + x * rot,
-                          ua_c[..., 2] + rot], axis=-1)
+        step[..., 0] += step[..., 2] * y
+        step[..., 1] -= step[..., 2] * x
+        total = np.cumsum(step, axis=1)
+        if first.size > 1:                                    # restart the running sums per chain
+            offset = np.zeros((total.shape[0], first.size, 3))
+            offset[:, 1:] = total[:, first[1:] - 1]
+            total -= offset[:, chain]
+        moved = ua[:, chain] + total                          # rigid motion of a + deformations
+        moved[..., 0] -= y * moved[..., 2]
+        moved[..., 1] += x * moved[..., 2]
         u[:, topo.interior_nodes] = moved[:, topo.interior_position]
         # element end wrenches: the traversal start carries minus the previous cut's wrench
-        at_a = el.wrench_at(W, self.dx, self.dy)
         prev = np.empty_like(cut)
         prev[:, 1:] = cut[:, :-1]
-        prev[:, topo.start[:-1]] = at_a
+        prev[:, first] = el.wrench_at(W, self.dx, self.dy)
         return -prev, cut

@@ -74,17 +74,20 @@ class Solution:
     load_local: np.ndarray          # (P, nl, 3) member loads in their beam's axes
 
 
-def validate(cf, xy, where) -> None:
-    """Zero-length elements and member loads off their beam, at any pose."""
-    nodes = np.concatenate([cf.beam_nodes, cf.axial_nodes])
+def validate(cf, xy, where):
+    """Geometry of every element at every pose ((length, cos, sin) of the beams and of the axial
+    members), refusing zero-length elements and member loads off their beam."""
+    nb = len(cf.beam_names)
+    nodes = np.concatenate([cf.beam_nodes, cf.axial_nodes]) if len(cf.axial_names) else cf.beam_nodes
     d = xy[:, nodes[:, 1]] - xy[:, nodes[:, 0]]
     length = np.hypot(d[..., 0], d[..., 1])
-    limit = 1e-12 * np.maximum(1.0, np.abs(xy[:, nodes[:, 0]]).max(axis=-1))
-    short = np.argwhere(length <= limit)
-    if short.size:
-        p, e = short[0]
-        names = cf.beam_names + cf.axial_names
-        raise FrameInputError(f"{where(p)}element '{names[e]}' has zero length (its nodes coincide)")
+    if not (length > 1e-12 * np.maximum(1.0, np.abs(d).max())).all():
+        limit = 1e-12 * np.maximum(1.0, np.abs(xy[:, nodes[:, 0]]).max(axis=-1))
+        short = np.argwhere(length <= limit)
+        if short.size:
+            p, e = short[0]
+            names = cf.beam_names + cf.axial_names
+            raise FrameInputError(f"{where(p)}element '{names[e]}' has zero length (its nodes coincide)")
     if cf.load_beam.size:
         beam_length = length[:, cf.load_beam]
         off = np.argwhere(cf.load_at[None] > beam_length * (1 + 1e-12))
@@ -92,6 +95,9 @@ def validate(cf, xy, where) -> None:
             p, q = off[0]
             raise FrameInputError(f"{where(p)}at = {cf.load_at[q]:g} of load on '{cf.beam_names[cf.load_beam[q]]}' "
                                   f"must be in [0, {beam_length[p, q]:g}] mm")
+    unit = d / length[..., None]
+    beams, axial = unit[:, :nb], unit[:, nb:]
+    return (length[:, :nb], beams[..., 0], beams[..., 1]), (length[:, nb:], axial)
 
 
 def _zero_stiffness_message(cf, dof, slack):
@@ -109,13 +115,13 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
     if n == 0:
         raise MechanismError("frame has no nodes")
     P = xy.shape[0]
-    validate(cf, xy, where)                                                       # 1
+    beam_geometry, axial_geometry = validate(cf, xy, where)                       # 1
     loaded_node = (nodal != 0).any(axis=(0, 2))
     loaded_beam = np.bincount(cf.load_beam, minlength=nb) > 0
     topo = ChainTopology(n, cf.beam_nodes, cf.axial_nodes, cf.fixed, loaded_node, loaded_beam, cf.beam_release,
                          options.condense_chains)                                 # 3
-    flex = FlexuralElements(cf, xy, topo)                                         # 2 (+3)
-    axial = AxialElements(cf, xy)
+    flex = FlexuralElements(cf, xy, topo, beam_geometry)                          # 2 (+3)
+    axial = AxialElements(cf, axial_geometry)
     system = System(np.flatnonzero(~topo.interior), cf.fixed, flex, axial, P)    # 4
     f_eq = flex.equivalent_loads()
     nodal_c = system.compress(nodal)
@@ -177,7 +183,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
                 M = M.shifted(1e-14)
         load = system.loads(nodal_c, None, todo, on)
         first = system.loads(nodal_c, f_eq, todo, on) if flex.has_loads else load
-        u_todo, steps = system.solve(todo, on, load, first, options.refinement_steps, M)
+        u_todo, steps, final = system.solve(todo, on, load, first, options.refinement_steps, M)
         u[todo] = u_todo
         if P == 1 and options.estimate_condition and M is not None:
             conditioning = M.conditioning(steps[0])
@@ -205,7 +211,8 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         active[todo] = wanted
         todo = todo[changed]
 
-    solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P)       # 8
+    final = final if todo.size == P else None          # element forces of the last solve, if of every pose
+    solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final)   # 8
     solution.iterations, solution.reactivated, solution.conditioning = iterations, reactivated, conditioning
     solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex)  # 9
     failing = np.flatnonzero(~(solution.equilibrium_residual <= options.equilibrium_tol))
@@ -220,11 +227,12 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
     return solution
 
 
-def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P) -> Solution:
-    """Reactions from the element forces, element end forces, chain interiors, axial forces."""
+def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=None) -> Solution:
+    """Reactions from the element forces, element end forces, chain interiors, axial forces.
+    ``final``: the element forces and wrenches at u, if the solve already formed them."""
     n, nb = len(cf.node_names), len(cf.beam_names)
     everything = slice(None)
-    internal, wrenches = system.internal(u, everything, active, wrenches=True)
+    internal, wrenches = final if final is not None else system.internal(u, everything, active, wrenches=True)
     load = system.loads(nodal_c, None, np.arange(P), active)
     nodes = system.nodes
     reactions = np.zeros((P, n, 3))
@@ -243,7 +251,10 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P) -> Solu
             cos += [flex.cos[:, order]] * 2
             sin += [flex.sin[:, order]] * 2
         W, c, s = np.concatenate(parts, axis=1), np.concatenate(cos, axis=1), np.concatenate(sin, axis=1)
-        local = np.stack([c * W[..., 0] + s * W[..., 1], -s * W[..., 0] + c * W[..., 1], W[..., 2]], axis=-1)
+        local = np.empty_like(W)
+        local[..., 0] = c * W[..., 0] + s * W[..., 1]
+        local[..., 1] = c * W[..., 1] - s * W[..., 0]
+        local[..., 2] = W[..., 2]
         beam_end[:, keep, :3], beam_end[:, keep, 3:] = local[:, :k], local[:, k:2 * k]
         if flex.chains is not None:
             nce = topo.order.size
@@ -262,28 +273,27 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P) -> Solu
 
 def equilibrium(cf, xy, nodal, solution, flex):
     """Resultant of reactions and applied loads per pose: (P, 3) sums (fx, fy, moment about the
-    origin) and (P,) the relative measure of fea.results.equilibrium_of."""
-    forces = [solution.reactions, nodal]
-    where_ = [xy, xy]
+    origin) and (P,) the relative measure of fea.results.equilibrium_of (moments about the centre
+    of the nodes' bounding box, couples counted as force times the frame size ell)."""
+    load = solution.reactions + nodal
+    at = xy
     if cf.load_beam.size:
         lb = cf.load_beam
         c, s = flex.cos[:, lb], flex.sin[:, lb]
-        start = xy[:, cf.beam_nodes[lb, 0]]
-        forces.append(flex.loads.global_)
-        where_.append(start + cf.load_at[None, :, None] * np.stack([c, s], axis=-1))
-    load = np.concatenate(forces, axis=1)
-    at = np.concatenate(where_, axis=1)
+        point = xy[:, cf.beam_nodes[lb, 0]] + cf.load_at[None, :, None] * np.stack([c, s], axis=-1)
+        load = np.concatenate([load, flex.loads.global_], axis=1)
+        at = np.concatenate([xy, point], axis=1)
     low, high = xy.min(axis=1), xy.max(axis=1)
+    centre = (low + high) / 2
     ell = np.maximum(np.hypot(*(high - low).T), 1e-300)
-
-    def moment_about(origin):
-        r = at - origin[:, None, :]
-        return (r[..., 0] * load[..., 1] - r[..., 1] * load[..., 0] + load[..., 2]).sum(axis=1)
-
-    fx, fy = load[..., 0].sum(axis=1), load[..., 1].sum(axis=1)
-    total = (np.abs(load[..., :2]).sum(axis=(1, 2)) + np.abs(load[..., 2]).sum(axis=1) / ell
-             + 2.0 * float(np.abs(cf.axial_n0).sum()))
-    centred = moment_about((low + high) / 2) / ell
-    worst = np.maximum(np.maximum(np.abs(fx), np.abs(fy)), np.abs(centred))
+    r = at - centre[:, None, :]
+    sums = load.sum(axis=1)
+    centred = (r[..., 0] * load[..., 1] - r[..., 1] * load[..., 0]).sum(axis=1) + sums[:, 2]
+    sizes = np.abs(load).sum(axis=1)
+    # preloads and pretensions are self-equilibrated pairs: they count towards the scale, so a
+    # structure loaded only by them is judged against their size, not against ~0
+    total = sizes[:, 0] + sizes[:, 1] + sizes[:, 2] / ell + 2.0 * float(np.abs(cf.axial_n0).sum())
+    worst = np.maximum(np.maximum(np.abs(sums[:, 0]), np.abs(sums[:, 1])), np.abs(centred / ell))
     relative = np.divide(worst, total, out=np.zeros_like(total), where=total > 0)
-    return np.stack([fx, fy, moment_about(np.zeros_like(low))], axis=1), relative
+    sums[:, 2] = centred + centre[:, 0] * sums[:, 1] - centre[:, 1] * sums[:, 0]     # about the origin
+    return sums, relative

@@ -19,6 +19,7 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.linalg import lapack
 
 from linkfinger.fea.results import Conditioning
 
@@ -96,8 +97,12 @@ class System:
         self.fixed = fixed[nodes].ravel()
         free_index = np.flatnonzero(~self.fixed & ~self.unrestrained)
         m = self.m = free_index.size
-        self.flex_dofs = (3 * np.repeat(np.stack([fa, fb], axis=1), 3, axis=1) + _OFFSET6).reshape(-1)
-        self.axial_dofs = (3 * np.repeat(np.stack([aa, ab], axis=1), 2, axis=1) + _OFFSET4).reshape(-1)
+        ends = np.empty((fa.size, 2), dtype=int)
+        ends[:, 0], ends[:, 1] = fa, fb
+        self.flex_dofs = (3 * np.repeat(ends, 3, axis=1) + _OFFSET6).reshape(-1)
+        ends = np.empty((aa.size, 2), dtype=int)
+        ends[:, 0], ends[:, 1] = aa, ab
+        self.axial_dofs = (3 * np.repeat(ends, 2, axis=1) + _OFFSET4).reshape(-1)
         self.scatter = np.concatenate([self.flex_dofs, self.axial_dofs])
         self.dense = m <= DENSE_MAX and P * m * m <= DENSE_ENTRIES
         self.k6 = flex.matrices() if flex.a.size else np.zeros((P, 0, 6, 6))
@@ -245,48 +250,57 @@ class System:
 
     # ---- the solve ----------------------------------------------------------------------------
     def solve(self, poses, on, load, first, refinement_steps, M):
-        """Displacements (s, 3n) in extended precision, the preconditioner and each pose's
-        residual history (inf-norm of r after every step).  ``load`` is what the residual
-        balances the element forces against; ``first`` the right-hand side of the first solve
-        (``load`` plus the member loads' nodal equivalents)."""
+        """Displacements (s, 3nc) in extended precision, each pose's residual history (inf-norm
+        of r after every step) and, when the last residual was formed at the returned u, its
+        (element forces, wrenches) (else None).  ``load`` is what the residual balances the element
+        forces against; ``first`` the right-hand side of the first solve (``load`` plus the member
+        loads' nodal equivalents)."""
         s, m = len(poses), self.m
         u = np.zeros((s, self.size), dtype=np.longdouble)
         if m == 0:
-            return u, [[] for _ in range(s)]
+            return u, [[] for _ in range(s)], None
         free = self.free_index
         sel = self.select(poses)
         x = M.apply(first[:, free]).astype(np.longdouble)
+        last = [None]
 
         def residual(x):
             u[:, free] = x
-            return (load - self.internal(u, sel, on))[:, free]
+            last[0] = self.internal(u, sel, on, wrenches=True)
+            return (load - last[0][0])[:, free]
 
         history = [[] for _ in range(s)]
         previous = np.full(s, np.inf)
         going = np.ones(s, dtype=bool)
+        current = True              # x is where the last residual was formed
         for step in range(MAX_REFINEMENT):
             r = residual(x)
+            current = True
             norms = np.abs(r).max(axis=1).tolist()
             for p in np.flatnonzero(going).tolist():
                 history[p].append(norms[p])
             dx = M.apply(r)
             size = np.abs(dx).max(axis=1)
             take = going & ~(size > 0.5 * previous)        # refinement stalls here: stop it
-            if take.all():
-                x += dx
-            else:
-                x[take] += dx[take]
             previous = np.where(take, size, previous)
-            going = take
             if step + 1 >= refinement_steps:
-                going &= size > 4e-16 * np.abs(x).max(axis=1)
+                # a correction below the round-off of x changes nothing: leave it
+                take &= size > 4e-16 * np.abs(x).max(axis=1)
+            if take.any():
+                current = False
+                if take.all():
+                    x += dx
+                else:
+                    x[take] += dx[take]
+            going = take
             if not going.any():
                 break
         hard = np.flatnonzero(previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float))
         if hard.size:
+            current = False
             x[hard] = self._cg(poses[hard], on[hard], load[hard], x[hard], M, hard, history)
         u[:, free] = x
-        return u, history
+        return u, history, last[0] if current else None
 
     def _cg(self, poses, on, load, x, M_all, rows, history):
         """Preconditioned conjugate gradients on the exact element equations of some poses.
@@ -362,11 +376,17 @@ class Preconditioner:
             if shift:
                 scaled = scaled + shift * np.eye(self.m)
             self.scaled = scaled
-            try:
-                self.inverse = np.linalg.inv(scaled)
-            except np.linalg.LinAlgError:
-                self.inverse_failed = True
-                self.inverse = np.zeros_like(scaled)
+            if self.s == 1:         # LAPACK directly: half the overhead of numpy's stacked inverse
+                lu, piv, info = lapack.dgetrf(scaled[0])
+                inverse, info_inv = lapack.dgetri(lu, piv) if info == 0 else (None, 1)
+                self.inverse_failed = info != 0 or info_inv != 0
+                self.inverse = inverse[None] if not self.inverse_failed else np.zeros_like(scaled)
+            else:
+                try:
+                    self.inverse = np.linalg.inv(scaled)
+                except np.linalg.LinAlgError:
+                    self.inverse_failed = True
+                    self.inverse = np.zeros_like(scaled)
             self.unscaled_inverse = self.inverse * scale[:, :, None] * scale[:, None, :]
         else:
             pattern = system.pattern

@@ -74,18 +74,22 @@ class FlexuralElements:
         else:
             keep, Lk, ck, sk = np.arange(nb), L, cos, sin
         self.keep, self.n_keep = keep, keep.size
-        EA, EI, kGA = cf.beam_EA[keep], cf.beam_EI[keep], cf.beam_kGA[keep]
-        k = el.rotate_sym(el.stiffness_local(EA, EI, kGA, Lk), ck, sk)
-        a, b = cf.beam_nodes[keep, 0], cf.beam_nodes[keep, 1]
-        dx, dy = Lk * ck, Lk * sk
-        release = cf.beam_release[keep]
+        parts = []
+        if keep.size:
+            EA, EI, kGA = cf.beam_EA[keep], cf.beam_EI[keep], cf.beam_kGA[keep]
+            parts.append((el.rotate_sym(el.stiffness_local(EA, EI, kGA, Lk), ck, sk), cf.beam_nodes[keep, 0],
+                          cf.beam_nodes[keep, 1], Lk * ck, Lk * sk, cf.beam_release[keep]))
         if chains.count:
             self.chains = ce = ChainElements(chains, xy, cf, L, cos, sin)
-            k = np.concatenate([k, ce.k], axis=1)
-            a = np.concatenate([a, chains.ends[:, 0]])
-            b = np.concatenate([b, chains.ends[:, 1]])
-            dx, dy = np.concatenate([dx, ce.dx], axis=1), np.concatenate([dy, ce.dy], axis=1)
-            release = np.concatenate([release, chains.release])
+            parts.append((ce.k, chains.ends[:, 0], chains.ends[:, 1], ce.dx, ce.dy, chains.release))
+        if len(parts) == 1:
+            k, a, b, dx, dy, release = parts[0]
+        elif parts:
+            k, dx, dy = (np.concatenate([q[i] for q in parts], axis=1) for i in (0, 3, 4))
+            a, b, release = (np.concatenate([q[i] for q in parts]) for i in (1, 2, 5))
+        else:
+            k, dx, dy = np.zeros((P, 0, 3, 3)), np.zeros((P, 0)), np.zeros((P, 0))
+            a, b, release = np.zeros(0, dtype=int), np.zeros(0, dtype=int), np.zeros((0, 2), dtype=bool)
         self.a, self.b, self.k, self.dx, self.dy, self.release = a, b, k, dx, dy, release
         self.k_rel = k
         at_a, at_b = release[:, 0], release[:, 1]
@@ -158,9 +162,8 @@ class FlexuralElements:
 class AxialElements:
     """Truss, string and spring members at P poses."""
 
-    def __init__(self, cf, xy):
-        self.length, cos, sin = geometry(xy, cf.axial_nodes)
-        self.e = np.stack([cos, sin], axis=-1)                # (P, na, 2)
+    def __init__(self, cf, axial_geometry):
+        self.length, self.e = axial_geometry                  # (P, na), (P, na, 2) unit vectors
         self.k = np.where(np.isnan(cf.axial_EA), cf.axial_k, cf.axial_EA / self.length)
         self.n0 = cf.axial_n0
         self.a, self.b = cf.axial_nodes[:, 0], cf.axial_nodes[:, 1]
