@@ -311,8 +311,8 @@ class Frame:
         log[1].extend(h[1] for h in section_hits)
         log[2].extend(h[2] for h in section_hits)
         log[3].extend(h[3] for h in section_hits)
-        log[4].extend([material_hit] * len(members))
-        log[5].extend([theory] * len(members))
+        log[4].append((material_hit, len(members)))      # runs: (material, count), (theory, count)
+        log[5].append((theory, len(members)))
 
     @staticmethod
     def _check_new_names(names, existing, what):
@@ -530,15 +530,17 @@ class CompiledFrame:
         if not mat:
             return np.zeros((0, 3))
         area, inertia, kappa = np.array(area, dtype=float), np.array(inertia, dtype=float), np.array(kappa, dtype=float)
-        if all(h is mat[0] for h in mat):
-            modulus, shear = mat[0][1], mat[0][2]
+        if all(h is mat[0][0] for h, _ in mat):
+            modulus, shear = mat[0][0][1], mat[0][0][2]
         else:
-            modulus, shear = np.array([[h[1] for h in mat], [h[2] for h in mat]], dtype=float)
+            count = [c for _, c in mat]
+            modulus = np.repeat([h[1] for h, _ in mat], count)
+            shear = np.repeat([h[2] for h, _ in mat], count)
         out = np.empty((area.size, 3))
         out[:, 0] = modulus * area
         out[:, 1] = modulus * inertia
-        if any(theories):
-            euler = np.array([(t or frame.theory) == "euler" for t in theories], dtype=bool)
+        if any(t for t, _ in theories):
+            euler = np.repeat([(t or frame.theory) == "euler" for t, _ in theories], [c for _, c in theories])
             out[:, 2] = np.where(euler, math.inf, kappa * shear * area)
         else:
             out[:, 2] = math.inf if frame.theory == "euler" else kappa * shear * area

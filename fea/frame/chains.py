@@ -55,7 +55,7 @@ class ChainTopology:
         # the two beam incidences of each candidate node, and whether either forbids a chain there
         by_node = np.argsort(incident, kind="stable")
         first = np.searchsorted(incident[by_node], np.arange(n_nodes))
-        nodes = np.flatnonzero(candidate)
+        nodes = candidate.nonzero()[0]
         ia, ib = by_node[first[nodes]], by_node[first[nodes] + 1]
         ba, bb = ia // 2, ib // 2
         released = release.ravel()
@@ -76,7 +76,7 @@ class ChainTopology:
             return
         new_chain = self._new_chain
         self.chain_of = np.cumsum(new_chain) - 1
-        first = np.flatnonzero(new_chain)
+        first = new_chain.nonzero()[0]
         self.count = first.size
         self.start = np.append(first, walk.size)
         last = self.start[1:] - 1
@@ -96,7 +96,7 @@ class ChainTopology:
         self.ends[:, 0], self.ends[:, 1] = entry[first], self.exit[last]
         is_last = np.zeros(walk.size, dtype=bool)
         is_last[last] = True
-        self.interior_position = np.flatnonzero(~is_last)
+        self.interior_position = (~is_last).nonzero()[0]
         self.interior_nodes = self.exit[self.interior_position]
         if self.interior_nodes.size != nodes.size:
             # rings (no end) were left out of the walk: their nodes are not interior after all
@@ -112,12 +112,12 @@ class ChainTopology:
         if np.array_equal(succ_beam, pred_beam + 1):
             linked = np.zeros(nb, dtype=bool)               # has a predecessor in its chain
             linked[succ_beam] = True
-            walk = np.flatnonzero(member)
+            walk = member.nonzero()[0]
             self._new_chain = ~linked[walk]
             return walk, np.zeros(walk.size, dtype=bool)
         pred = np.full(nb, -1)
         pred[succ_beam] = pred_beam
-        beams = np.flatnonzero(member)
+        beams = member.nonzero()[0]
         head = np.where(pred[beams] < 0, beams, pred[beams])
         jump = pred[beams].copy()
         rank = (jump >= 0).astype(int)
@@ -142,7 +142,7 @@ class ChainTopology:
         """Chains of any element orientation: a depth-first walk from one end beam of every path
         (a beam with one link) lists each path in order; rings have no end beam and are left out."""
         links = np.bincount(np.concatenate([ba, bb]), minlength=nb)
-        ends = np.flatnonzero(links == 1)
+        ends = (links == 1).nonzero()[0]
         source = nb
         rows = np.concatenate([ba, np.full(ends.size, source)])
         cols = np.concatenate([bb, ends])
@@ -185,7 +185,7 @@ class ChainElements:
         self.q_rel = q - a[:, chain]                          # element ends relative to a
         carried = el.transport_flexibility(self.C, h[..., 0], h[..., 1])
         self.F = np.add.reduceat(carried, topo.start[:-1], axis=1)   # (P, count, 3, 3)
-        self.k = np.linalg.inv(self.F)
+        self.k = el.inverse_sym3(self.F)
 
     def recover(self, u, W, d0):
         """Interior node displacements (written into u (P, n, 3)) and the wrenches at both ends of

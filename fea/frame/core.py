@@ -122,7 +122,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
                          options.condense_chains)                                 # 3
     flex = FlexuralElements(cf, xy, topo, beam_geometry)                          # 2 (+3)
     axial = AxialElements(cf, axial_geometry)
-    system = System(np.flatnonzero(~topo.interior), cf.fixed, flex, axial, P)    # 4
+    system = System((~topo.interior).nonzero()[0], cf.fixed, flex, axial, P)    # 4
     f_eq = flex.equivalent_loads()
     nodal_c = system.compress(nodal)
 
@@ -157,7 +157,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         on = active[todo]
 
         def slack_names(j, todo=todo):
-            return [cf.axial_names[i] for i in np.flatnonzero(~active[todo[j]])]
+            return [cf.axial_names[i] for i in (~active[todo[j]]).nonzero()[0]]
 
         def where_sub(j, todo=todo):
             return where(todo[j])
@@ -176,7 +176,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
             if kinematics is None:
                 kinematics = Kinematics(cf.node_names, ~topo.interior, cf.fixed, system.held_rotation, flex.a,
                                         flex.b, flex.release, axial.a, axial.b)
-            d = np.flatnonzero(doubt)
+            d = doubt.nonzero()[0]
             kinematics.check(xy[todo[d]], (on & constrains[todo])[d], flex.dx[todo[d]], flex.dy[todo[d]],
                              axial.e[todo[d]], lambda j: where_sub(d[j]), lambda j: slack_names(d[j]))
             if M.inverse_failed:         # singular in floating point, yet kinematically sound
@@ -202,8 +202,8 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
             seen |= (earlier[todo] == wanted).all(axis=1)
         stuck = changed & (seen | (iterations[todo] >= limit))
         if stuck.any():
-            j = int(np.flatnonzero(stuck)[0])
-            switching = [cf.axial_names[i] for i in np.flatnonzero(wanted[j] != on[j])]
+            j = int(stuck.nonzero()[0][0])
+            switching = [cf.axial_names[i] for i in (wanted[j] != on[j]).nonzero()[0]]
             raise StringIterationError(
                 f"{where_sub(j)}tension-only strings did not settle after {iterations[todo[j]]} iterations "
                 f"(max_string_iterations = {limit}); still switching: {', '.join(switching)}")
@@ -211,11 +211,12 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         active[todo] = wanted
         todo = todo[changed]
 
-    final = final if todo.size == P else None          # element forces of the last solve, if of every pose
+    # element forces and loads of the last solve, if it was of every pose
+    final = (final, load) if todo.size == P and final is not None else None
     solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final)   # 8
     solution.iterations, solution.reactivated, solution.conditioning = iterations, reactivated, conditioning
     solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex)  # 9
-    failing = np.flatnonzero(~(solution.equilibrium_residual <= options.equilibrium_tol))
+    failing = (~(solution.equilibrium_residual <= options.equilibrium_tol)).nonzero()[0]
     if failing.size:
         p = int(failing[0])
         sums = solution.equilibrium_sums[p]
@@ -232,8 +233,11 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
     ``final``: the element forces and wrenches at u, if the solve already formed them."""
     n, nb = len(cf.node_names), len(cf.beam_names)
     everything = slice(None)
-    internal, wrenches = final if final is not None else system.internal(u, everything, active, wrenches=True)
-    load = system.loads(nodal_c, None, np.arange(P), active)
+    if final is not None:
+        (internal, wrenches), load = final
+    else:
+        internal, wrenches = system.internal(u, everything, active, wrenches=True)
+        load = system.loads(nodal_c, None, np.arange(P), active)
     nodes = system.nodes
     reactions = np.zeros((P, n, 3))
     reactions[:, nodes] = np.where(system.fixed, internal - load, 0.0).reshape(P, -1, 3)
@@ -243,26 +247,28 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
     if flex.a.size:
         wa, wb, d0 = wrenches
         keep, k = flex.keep, flex.n_keep
-        parts, cos, sin = [wa[:, :k], wb[:, :k]], [flex.cos[:, keep]] * 2, [flex.sin[:, keep]] * 2
+        parts, cos, sin = ([wa[:, :k], wb[:, :k]], [flex.cos[:, keep]] * 2, [flex.sin[:, keep]] * 2) if k else ([], [], [])
         if flex.chains is not None:
             start, end = flex.chains.recover(displacements, wb[:, k:], d0[:, k:])
             order, flip = topo.order, topo.flip[None, :, None]
             parts += [np.where(flip, end, start), np.where(flip, start, end)]
             cos += [flex.cos[:, order]] * 2
             sin += [flex.sin[:, order]] * 2
-        W, c, s = np.concatenate(parts, axis=1), np.concatenate(cos, axis=1), np.concatenate(sin, axis=1)
+        W, c, s = (parts[0], cos[0], sin[0]) if len(parts) == 1 else (
+            np.concatenate(parts, axis=1), np.concatenate(cos, axis=1), np.concatenate(sin, axis=1))
         local = np.empty_like(W)
         local[..., 0] = c * W[..., 0] + s * W[..., 1]
         local[..., 1] = c * W[..., 1] - s * W[..., 0]
         local[..., 2] = W[..., 2]
-        beam_end[:, keep, :3], beam_end[:, keep, 3:] = local[:, :k], local[:, k:2 * k]
+        if k:
+            beam_end[:, keep, :3], beam_end[:, keep, 3:] = local[:, :k], local[:, k:2 * k]
         if flex.chains is not None:
             nce = topo.order.size
             beam_end[:, topo.order, :3], beam_end[:, topo.order, 3:] = local[:, 2 * k:2 * k + nce], local[:, 2 * k + nce:]
     axial_force = np.where(active, trial, 0.0)
     elongation = system.elongation(u, everything) if axial.a.size else np.zeros((P, 0))
     load_local = flex.loads.local if flex.loads is not None else np.zeros((P, 0, 3))
-    unrestrained = np.flatnonzero(system.unrestrained & ~system.fixed)
+    unrestrained = (system.unrestrained & ~system.fixed).nonzero()[0]
     return Solution(
         displacements=displacements, reactions=reactions, beam_end_local=beam_end, beam_length=flex.length,
         axial_force=axial_force, axial_elongation=elongation, axial_length=axial.length, slack=~active,

@@ -56,7 +56,7 @@ class _BlockPattern:
         self.indptr = np.searchsorted(self.cols, np.arange(m + 1))
         self.summation = sp.csr_matrix((np.ones(slot.size), (slot.ravel(), np.arange(slot.size))),
                                        shape=(unique.size, slot.size))
-        self.diagonal_slots = np.flatnonzero(self.rows == self.cols)
+        self.diagonal_slots = (self.rows == self.cols).nonzero()[0]
 
     def assemble(self, entries):
         return (self.summation @ entries.T).T
@@ -95,7 +95,7 @@ class System:
         unrestrained[:, 2] = ~held
         self.unrestrained = unrestrained.ravel()                    # rotation no element holds
         self.fixed = fixed[nodes].ravel()
-        free_index = np.flatnonzero(~self.fixed & ~self.unrestrained)
+        free_index = (~self.fixed & ~self.unrestrained).nonzero()[0]
         m = self.m = free_index.size
         ends = np.empty((fa.size, 2), dtype=int)
         ends[:, 0], ends[:, 1] = fa, fb
@@ -125,7 +125,7 @@ class System:
             reduced[free_index] = np.arange(m)
         self.free_index = free_index
         (flex_rows, axial_rows), (flex_cols, axial_cols) = self._pattern(reduced)
-        self._axial_member = np.flatnonzero(self._valid_axial) // 16
+        self._axial_member = (self._valid_axial).nonzero()[0] // 16
         if self.dense:
             self._entries = np.concatenate([flex_rows * m + flex_cols, axial_rows * m + axial_cols])
         else:
@@ -277,7 +277,7 @@ class System:
             r = residual(x)
             current = True
             norms = np.abs(r).max(axis=1).tolist()
-            for p in np.flatnonzero(going).tolist():
+            for p in going.nonzero()[0].tolist():
                 history[p].append(norms[p])
             dx = M.apply(r)
             size = np.abs(dx).max(axis=1)
@@ -295,7 +295,7 @@ class System:
             going = take
             if not going.any():
                 break
-        hard = np.flatnonzero(previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float))
+        hard = (previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float)).nonzero()[0]
         if hard.size:
             current = False
             x[hard] = self._cg(poses[hard], on[hard], load[hard], x[hard], M, hard, history)
@@ -342,7 +342,7 @@ class System:
                 r = f - apply_A(x, np.longdouble)
                 z = precondition(M, r)
                 size = np.abs(z).max(axis=1) / np.maximum(np.abs(x).max(axis=1).astype(float), 1e-300)
-                for j in np.flatnonzero(going):
+                for j in going.nonzero()[0]:
                     history[rows[j]].append(float(np.abs(r[j]).max()))
                 improved = going & (size < 0.5 * best)
                 best_x[improved] = x[improved]

@@ -69,7 +69,7 @@ class FlexuralElements:
         self.has_loads = self.loads is not None
         self.chains = None
         if chains.count:
-            keep = np.flatnonzero(~chains.in_chain)
+            keep = (~chains.in_chain).nonzero()[0]
             Lk, ck, sk = L[:, keep], cos[:, keep], sin[:, keep]
         else:
             keep, Lk, ck, sk = np.arange(nb), L, cos, sin
@@ -93,13 +93,13 @@ class FlexuralElements:
         self.a, self.b, self.k, self.dx, self.dy, self.release = a, b, k, dx, dy, release
         self.k_rel = k
         at_a, at_b = release[:, 0], release[:, 1]
-        only_b = np.flatnonzero(at_b & ~at_a)
+        only_b = (at_b & ~at_a).nonzero()[0]
         if only_b.size or at_a.any():
             self.k_rel = k_rel = k.copy()
         if only_b.size:         # a release at b alone: the Schur complement on b's rotation
             kb = k[:, only_b]
             k_rel[:, only_b] = kb - kb[..., :, 2:3] * kb[..., 2:3, :] / kb[..., 2:3, 2:3]
-        general = np.flatnonzero(at_a)
+        general = at_a.nonzero()[0]
         if general.size:
             k_rel[:, general], kV, S_inv = el.release_projection(k[:, general], dx[:, general], dy[:, general],
                                                                  release[general])
