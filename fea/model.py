@@ -13,6 +13,7 @@ default 5/6).  Materials: ``E`` (MPa) and ``G`` or ``nu``.
 
 from __future__ import annotations
 
+import itertools
 import math
 import operator
 from dataclasses import dataclass, field
@@ -152,7 +153,7 @@ class Frame:
     # every beam added, in order, with its validated numbers: compile() reads them from here while
     # the beams in ``members`` are still exactly these objects (checked by identity; a member
     # replaced or removed by hand sends compile() back to reading the objects)
-    _beam_log: tuple = field(default_factory=lambda: ([], [], [], [], [], []), repr=False, compare=False)
+    _beam_log: list = field(default_factory=list, repr=False, compare=False)   # (members, A, I, kappa, material, theory)
 
     def __post_init__(self):
         if self.theory not in THEORIES:
@@ -197,17 +198,17 @@ class Frame:
             raise FrameInputError(f"theory = {theory!r} of '{name}' must be one of {THEORIES}")
         hit, mat = self._section(section, name), self._material(material, name)
         member = self._add(Member(name, "beam", start, end, section, material, release, theory))
-        self._log_beams([member], [hit], mat, theory)
+        self._beam_log.append(([member], [hit[1]], [hit[2]], [hit[3]], mat, theory))
         return member
 
     def add_truss(self, name, start, end, section, material) -> Member:
         self._area(section, name)
-        material_moduli(material, name)
+        self._material(material, name)
         return self._add(Member(name, "truss", start, end, section, material))
 
     def add_string(self, name, start, end, section, material, pretension=0.0) -> Member:
         self._area(section, name)
-        material_moduli(material, name)
+        self._material(material, name)
         n0 = _number(f"pretension of string '{name}'", pretension, nonnegative=True)
         return self._add(Member(name, "string", start, end, section, material, initial_force=n0))
 
@@ -241,7 +242,9 @@ class Frame:
         members = [Member._make(element_names[i], "beam", node_names[i], node_names[i + 1], section, material, (),
                                 theory) for i in range(segments)]
         self.members.update(zip(element_names, members))
-        self._log_beams(members, [self._section(section, name)] * segments, self._material(material, name), theory)
+        _, area, inertia, kappa = self._section(section, name)
+        self._beam_log.append((members, np.full(segments, area), np.full(segments, inertia), np.full(segments, kappa),
+                               self._material(material, name), theory))
         return element_names
 
     def add_nodes(self, names, xs, ys) -> None:
@@ -297,22 +300,12 @@ class Frame:
             i = int(short[0])
             raise FrameInputError(f"element '{names[i]}' has zero length (nodes '{starts[i]}' and '{ends[i]}' coincide)")
         self._material(material, names[0] if names else "beams")
-        self._sections_bulk(sections, names)
+        area, inertia, kappa = self._sections_bulk(sections, names)
         make = Member._make
         members = [make(n, "beam", a, b, sec, material, r, theory)
                    for n, a, b, sec, r in zip(names, starts, ends, sections, releases)]
         self.members.update(zip(names, members))
-        cache = self._sections
-        self._log_beams(members, [cache[id(sec)] for sec in sections], self._material(material, names[0]), theory)
-
-    def _log_beams(self, members, section_hits, material_hit, theory):
-        log = self._beam_log
-        log[0].extend(members)
-        log[1].extend(h[1] for h in section_hits)
-        log[2].extend(h[2] for h in section_hits)
-        log[3].extend(h[3] for h in section_hits)
-        log[4].append((material_hit, len(members)))      # runs: (material, count), (theory, count)
-        log[5].append((theory, len(members)))
+        self._beam_log.append((members, area, inertia, kappa, self._material(material, names[0]), theory))
 
     @staticmethod
     def _check_new_names(names, existing, what):
@@ -376,28 +369,34 @@ class Frame:
             self._sections[id(section)] = hit
         return hit
 
-    def _sections_bulk(self, sections, owners) -> None:
+    def _sections_bulk(self, sections, owners):
         """:meth:`_section` for many sections, the numbers checked as arrays (a per-section
-        message comes from section_properties for the first bad one)."""
+        message comes from section_properties for the first bad one); returns (A, I, kappa) of
+        every section as arrays."""
         cache = self._sections
         new = [s for s in sections if (h := cache.get(id(s))) is None or h[0] is not s]
-        if not new:
-            return
-        try:
-            area = np.array([s.A for s in new], dtype=float)
-            inertia = np.array([s.I for s in new], dtype=float)
-            kappa = np.array([getattr(s, "kappa", None) or math.nan for s in new], dtype=float)
-            if np.isnan(kappa).any():
-                shear = np.array([getattr(s, "shear_area", None) or math.nan for s in new], dtype=float)
-                kappa = np.where(np.isnan(kappa), np.where(np.isnan(shear), DEFAULT_KAPPA, shear / area), kappa)
-        except (AttributeError, TypeError, ValueError):
-            area = None
-        if area is not None and np.all(np.isfinite(area) & np.isfinite(inertia) & np.isfinite(kappa) & (area > 0)
-                                       & (inertia > 0) & (kappa > 0)):
-            cache.update(zip(map(id, new), zip(new, area.tolist(), inertia.tolist(), kappa.tolist())))
-            return
-        for section, owner in zip(sections, owners):     # the slow path names the first bad section
-            self._section(section, owner)
+        if new:
+            try:
+                area = np.array([s.A for s in new], dtype=float)
+                inertia = np.array([s.I for s in new], dtype=float)
+                kappa = np.array([getattr(s, "kappa", None) or math.nan for s in new], dtype=float)
+                if np.isnan(kappa).any():
+                    shear = np.array([getattr(s, "shear_area", None) or math.nan for s in new], dtype=float)
+                    kappa = np.where(np.isnan(kappa), np.where(np.isnan(shear), DEFAULT_KAPPA, shear / area), kappa)
+                good = bool(np.all(np.isfinite(area) & np.isfinite(inertia) & np.isfinite(kappa) & (area > 0)
+                                   & (inertia > 0) & (kappa > 0)))
+            except (AttributeError, TypeError, ValueError):
+                good = False
+            if not good:
+                for section, owner in zip(sections, owners):     # the slow path names the first bad section
+                    self._section(section, owner)
+            else:
+                cache.update(zip(map(id, new), zip(new, area.tolist(), inertia.tolist(), kappa.tolist())))
+                if len(new) == len(sections):
+                    return area, inertia, kappa
+        hits = [cache[id(s)] for s in sections]
+        return (np.array([h[1] for h in hits], dtype=float), np.array([h[2] for h in hits], dtype=float),
+                np.array([h[3] for h in hits], dtype=float))
 
     def _material(self, material, owner) -> tuple:
         """(material, E, G), validated once per material object."""
@@ -526,21 +525,22 @@ class CompiledFrame:
     @staticmethod
     def _logged_properties(frame, log) -> np.ndarray:
         """_beam_properties from the frame's beam log (same numbers, no walk over the members)."""
-        _, area, inertia, kappa, mat, theories = log
-        if not mat:
-            return np.zeros((0, 3))
-        area, inertia, kappa = np.array(area, dtype=float), np.array(inertia, dtype=float), np.array(kappa, dtype=float)
-        if all(h is mat[0][0] for h, _ in mat):
-            modulus, shear = mat[0][0][1], mat[0][0][2]
+        if len(log) == 1:
+            _, area, inertia, kappa, mat, theory = log[0]
+            area, inertia, kappa = np.asarray(area, dtype=float), np.asarray(inertia, dtype=float), np.asarray(kappa)
         else:
-            count = [c for _, c in mat]
-            modulus = np.repeat([h[1] for h, _ in mat], count)
-            shear = np.repeat([h[2] for h, _ in mat], count)
+            area, inertia, kappa = (np.concatenate([np.asarray(c[i], dtype=float) for c in log]) for i in (1, 2, 3))
         out = np.empty((area.size, 3))
+        if all(c[4] is log[0][4] for c in log):         # one material for every beam (the usual case)
+            modulus, shear = log[0][4][1], log[0][4][2]
+        else:
+            count = [len(c[0]) for c in log]
+            modulus = np.repeat([c[4][1] for c in log], count)
+            shear = np.repeat([c[4][2] for c in log], count)
         out[:, 0] = modulus * area
         out[:, 1] = modulus * inertia
-        if any(t for t, _ in theories):
-            euler = np.repeat([(t or frame.theory) == "euler" for t, _ in theories], [c for _, c in theories])
+        if any(c[5] for c in log):
+            euler = np.repeat([(c[5] or frame.theory) == "euler" for c in log], [len(c[0]) for c in log])
             out[:, 2] = np.where(euler, math.inf, kappa * shear * area)
         else:
             out[:, 2] = math.inf if frame.theory == "euler" else kappa * shear * area
@@ -551,7 +551,8 @@ class CompiledFrame:
         """(nb, 3) EA, EI, kGA (inf for Euler-Bernoulli) from the properties validated when the
         beams were added (a member put into ``members`` by hand is validated here)."""
         log = frame._beam_log
-        if len(log[0]) == len(beams) and all(map(operator.is_, beams, log[0])):
+        if log and sum(len(c[0]) for c in log) == len(beams) and all(
+                map(operator.is_, beams, itertools.chain.from_iterable(c[0] for c in log))):
             return cls._logged_properties(frame, log)
         sections, materials = frame._sections, frame._materials
         sec = [sections.get(id(m.section)) for m in beams]

@@ -81,6 +81,10 @@ class ChainTopology:
         self.start = np.append(first, walk.size)
         last = self.start[1:] - 1
         self.order, self.flip = walk, flip
+        # every beam in chains, in beam order (a frame made of members split into elements):
+        # index with a slice, which views instead of copying
+        self.sel = slice(None) if walk.size == nb and walk[-1] == nb - 1 and not flip.any() and np.all(
+            walk[1:] > walk[:-1]) else walk
         self.in_chain[walk] = True
         rel_first, rel_last = release[walk[first]], release[walk[last]]
         self.ends = np.empty((first.size, 2), dtype=int)
@@ -171,7 +175,7 @@ class ChainElements:
     def __init__(self, topo: ChainTopology, xy, cf, length, cos, sin):
         """cf: the compiled frame (beam properties); length, cos, sin (P, nb) of every beam."""
         self.topo = topo
-        order = topo.order
+        order = topo.sel
         q = xy[:, topo.exit]                                  # (P, nce, 2) traversal end of each element
         a = xy[:, topo.ends[:, 0]]
         b = xy[:, topo.ends[:, 1]]

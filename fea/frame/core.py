@@ -116,14 +116,14 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         raise MechanismError("frame has no nodes")
     P = xy.shape[0]
     beam_geometry, axial_geometry = validate(cf, xy, where)                       # 1
-    loaded_node = (nodal != 0).any(axis=(0, 2))
+    loaded_node = (nodal[0] != 0).any(axis=1) if P == 1 else (nodal != 0).any(axis=(0, 2))
     loaded_beam = np.bincount(cf.load_beam, minlength=nb) > 0
     topo = ChainTopology(n, cf.beam_nodes, cf.axial_nodes, cf.fixed, loaded_node, loaded_beam, cf.beam_release,
                          options.condense_chains)                                 # 3
     flex = FlexuralElements(cf, xy, topo, beam_geometry)                          # 2 (+3)
     axial = AxialElements(cf, axial_geometry)
     system = System((~topo.interior).nonzero()[0], cf.fixed, flex, axial, P)    # 4
-    f_eq = flex.equivalent_loads()
+    f_eq = flex.equivalent_loads() if flex.has_loads else None
     nodal_c = system.compress(nodal)
 
     def dof_name(i):            # a system DOF as a frame DOF index
@@ -250,8 +250,12 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
         parts, cos, sin = ([wa[:, :k], wb[:, :k]], [flex.cos[:, keep]] * 2, [flex.sin[:, keep]] * 2) if k else ([], [], [])
         if flex.chains is not None:
             start, end = flex.chains.recover(displacements, wb[:, k:], d0[:, k:])
-            order, flip = topo.order, topo.flip[None, :, None]
-            parts += [np.where(flip, end, start), np.where(flip, start, end)]
+            order = topo.sel
+            if topo.flip.any():
+                flip = topo.flip[None, :, None]
+                parts += [np.where(flip, end, start), np.where(flip, start, end)]
+            else:
+                parts += [start, end]
             cos += [flex.cos[:, order]] * 2
             sin += [flex.sin[:, order]] * 2
         W, c, s = (parts[0], cos[0], sin[0]) if len(parts) == 1 else (
@@ -264,7 +268,7 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
             beam_end[:, keep, :3], beam_end[:, keep, 3:] = local[:, :k], local[:, k:2 * k]
         if flex.chains is not None:
             nce = topo.order.size
-            beam_end[:, topo.order, :3], beam_end[:, topo.order, 3:] = local[:, 2 * k:2 * k + nce], local[:, 2 * k + nce:]
+            beam_end[:, order, :3], beam_end[:, order, 3:] = local[:, 2 * k:2 * k + nce], local[:, 2 * k + nce:]
     axial_force = np.where(active, trial, 0.0)
     elongation = system.elongation(u, everything) if axial.a.size else np.zeros((P, 0))
     load_local = flex.loads.local if flex.loads is not None else np.zeros((P, 0, 3))

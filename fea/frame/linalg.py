@@ -16,6 +16,8 @@ solution of the element equations.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
@@ -269,6 +271,35 @@ class System:
             last[0] = self.internal(u, sel, on, wrenches=True)
             return (load - last[0][0])[:, free]
 
+        if s == 1:                  # one pose: the same steps with Python scalars
+            history, previous, current = [], math.inf, True
+            for step in range(MAX_REFINEMENT):
+                r = residual(x)
+                current = True
+                history.append(float(np.abs(r).max()))
+                dx = M.apply(r)
+                size = float(np.abs(dx).max())
+                if size > 0.5 * previous:                 # refinement stalls here: stop it
+                    break
+                previous = size
+                if step + 1 >= refinement_steps and not size > 4e-16 * float(np.abs(x).max()):
+                    break                                 # below the round-off of x: leave it
+                x += dx
+                current = False
+            history = [history]
+            previous = np.array([previous])
+        else:
+            history, current = self._refine(x, residual, M, refinement_steps, s)
+            previous = self._previous
+        hard = (previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float)).nonzero()[0]
+        if hard.size:
+            current = False
+            x[hard] = self._cg(poses[hard], on[hard], load[hard], x[hard], M, hard, history)
+        u[:, free] = x
+        return u, history, last[0] if current else None
+
+    def _refine(self, x, residual, M, refinement_steps, s):
+        """Iterative refinement of s poses in place (x += M^-1 r while it converges)."""
         history = [[] for _ in range(s)]
         previous = np.full(s, np.inf)
         going = np.ones(s, dtype=bool)
@@ -295,12 +326,8 @@ class System:
             going = take
             if not going.any():
                 break
-        hard = (previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float)).nonzero()[0]
-        if hard.size:
-            current = False
-            x[hard] = self._cg(poses[hard], on[hard], load[hard], x[hard], M, hard, history)
-        u[:, free] = x
-        return u, history, last[0] if current else None
+        self._previous = previous
+        return history, current
 
     def _cg(self, poses, on, load, x, M_all, rows, history):
         """Preconditioned conjugate gradients on the exact element equations of some poses.
@@ -404,9 +431,8 @@ class Preconditioner:
         number of the scaled matrix is below 1e10 (then it certainly is not); sparse, always."""
         if not self.system.dense or self.inverse_failed:
             return np.ones(self.s, dtype=bool)
-        norm = np.abs(self.scaled).sum(axis=1).max(axis=1)
-        norm_inv = np.abs(self.inverse).sum(axis=1).max(axis=1)
-        return ~(norm * norm_inv < 1e10)
+        self._norms = np.abs(self.scaled).sum(axis=1).max(axis=1), np.abs(self.inverse).sum(axis=1).max(axis=1)
+        return ~(self._norms[0] * self._norms[1] < 1e10)
 
     def shifted(self, shift):
         return Preconditioner(self.system, self.data, self.diagonal, shift)
@@ -422,12 +448,10 @@ class Preconditioner:
         the inverse when dense, Higham's estimate from the LU when sparse."""
         scale = self.scale[0]
         if self.system.dense:
-            K = self.data[0]
-            inv = self.inverse[0]
-            unscaled_inv = scale[:, None] * inv * scale[None, :]
-            return Conditioning(float(np.abs(K).sum(axis=0).max() * np.abs(unscaled_inv).sum(axis=0).max()),
-                                float(np.abs(self.scaled[0]).sum(axis=0).max() * np.abs(inv).sum(axis=0).max()),
-                                list(history))
+            norm, norm_inv = getattr(self, "_norms", None) or (
+                np.abs(self.scaled).sum(axis=1).max(axis=1), np.abs(self.inverse).sum(axis=1).max(axis=1))
+            unscaled = np.abs(self.data[0]).sum(axis=0).max() * np.abs(self.unscaled_inverse[0]).sum(axis=0).max()
+            return Conditioning(float(unscaled), float(norm[0] * norm_inv[0]), list(history))
         n, lu = self.m, self.lu
         if n <= 4:
             dense = self.scaled.toarray()
