@@ -2,10 +2,12 @@
 
 Run: python bench/frame.py [--json] [--repeats N] [--sweep-poses N] [--peer-limit S]
 
-Cases: (1) one finger analysis (default design, mid pose and full flexion); (2) a cantilever
-refined to ~1e2..1e5 DOF, tip deflection against P L^3 / 3 E I; (3) a pose sweep of the finger
-(ours: pipeline.finger_fea.sweep at 1000 poses; peers: 20 poses timed and extrapolated).
-Peers are bench-only and optional: a missing one shows "not installed".  Single-threaded BLAS.
+Cases: (1) one finger analysis (default design, mid pose and full flexion): ours is the Euler
+frame built from the design (build_finger_frame) and solved, every call; (2) a cantilever refined
+to ~1e2..1e5 DOF, tip deflection against P L^3 / 3 E I; (3) a quarter-circle cantilever of 10^5
+DOF against Castigliano; (4) a pose sweep of the finger (ours: pipeline.finger_fea.sweep at 1000
+poses; peers: 20 poses timed and extrapolated).  Peers are bench-only and optional: a missing one
+shows "not installed".  Single-threaded BLAS.
 """
 from __future__ import annotations
 
@@ -116,18 +118,25 @@ def run_peer(name, status, fn):
 def finger_case(config, sections, status, repeats):
     rows = []
     path = kinematics.coupled_path(config.design.linkage, 3)
+    part_material, string_material = finger_fea.materials(config)
     for label, (cd, dg) in (("mid pose", path[1]), ("full flexion", path[2])):
         timo_time, full = median_time(lambda: finger_fea.analyse_pose(config, sections, cd, dg), repeats)
         case = f"finger {label} (PIP {full.pip_deg:.0f}, DIP {full.dip_deg:.0f} deg)"
-        frame = full.model.frame
-        ours_time, result = median_time(lambda: fea_solve(peers.euler_copy(frame)), repeats)
+        pose = kinematics.pose(config.design.linkage, cd, dg)
+
+        def euler_frame():
+            """The model from the design, as the pipeline builds it, with Euler beams (the peers')."""
+            return build_finger_frame(pose, sections, config.loads, part_material, string_material, "euler").frame
+
+        ours_time, result = median_time(lambda: fea_solve(euler_frame()), repeats)
+        frame = euler_frame()
         tip = np.array([result.displacement(TIP).ux, result.displacement(TIP).uy])
         model = peers.linear_model(frame, result.slack_strings)
         check = relative(peers.solve_ours_linear(model, [TIP])[TIP], tip)
-        note = (f"build Euler frame + solve; linear-model translation check {check:.1e}; "
+        note = (f"build_finger_frame (Euler) + solve, every call; linear-model translation check {check:.1e}; "
                 f"slack strings: {', '.join(result.slack_strings) or 'none'}")
         rows.append(row(case, OURS, ours_time, ours_time, tip, tip, note=note))
-        lean_time, _ = median_time(lambda: fea_solve(peers.euler_copy(frame), estimate_condition=False), repeats)
+        lean_time, _ = median_time(lambda: fea_solve(euler_frame(), estimate_condition=False), repeats)
         rows.append(row(case, "ours, estimate_condition=False", lean_time, ours_time,
                         note="the same without the 1-norm condition estimate"))
         rows.append(row(case, ANALYSE_POSE, timo_time, ours_time,
@@ -154,10 +163,10 @@ def cantilever(elements: int) -> Frame:
     return frame
 
 
-def refinement_case(status, repeats, peer_limit, max_dof):
+def refinement_case(status, repeats, peer_limit, max_dof, history):
     c = CANTILEVER
     exact = (0.0, -c.P * c.L**3 / (3.0 * c.E * c.b**4 / 12.0))
-    rows, history = [], {name: [] for name in PEER_NAMES}   # peer -> [(dof, seconds)]
+    rows = []
 
     def ours(elements, **options):
         result = fea_solve(cantilever(elements), **options)
@@ -169,11 +178,11 @@ def refinement_case(status, repeats, peer_limit, max_dof):
         case = f"cantilever {elements} el, {dof} DOF"
         ours_time, tip = median_time(lambda: ours(elements), repeats)
         rows.append(row(case, OURS, ours_time, ours_time, tip, tip, exact,
-                        note="build + solve (straight chain condensed to its exact element)"))
+                        note="build + solve (the chain condensed to one exact element)"))
         try:
             raw_time, raw_tip = median_time(lambda: ours(elements, condense_chains=False), max(1, repeats // 2))
             rows.append(row(case, "ours, condense_chains=False", raw_time, ours_time, raw_tip, tip, exact,
-                            note="every element in the sparse LU"))
+                            note="every element in the system, iterated on the element equations"))
         except Exception as exc:   # reported: the cantilever is clamped, so any mechanism is false
             rows.append(row(case, "ours, condense_chains=False",
                             note=f"raised {type(exc).__name__} (false: the beam is clamped): {str(exc)[:60]}"))
@@ -191,6 +200,54 @@ def refinement_case(status, repeats, peer_limit, max_dof):
             if seconds is not None:
                 history[name].append((dof, seconds))
             rows.append(row(case, name, seconds, ours_time, peer_tip, tip, exact, note=note))
+    return rows
+
+
+def quarter_circle(elements: int) -> Frame:
+    """The cantilever's section bent into a quarter circle of radius L: clamped at (L, 0), tip at
+    (0, L), P downwards at the tip; Euler beams (what the peers implement)."""
+    c = CANTILEVER
+    section = SimpleNamespace(A=c.b * c.b, I=c.b**4 / 12.0)
+    frame = Frame(theory="euler")
+    angle = np.linspace(0.0, math.pi / 2, elements + 1)
+    names = ["root"] + [f"arc#{i}" for i in range(1, elements)] + ["tip"]
+    frame.add_nodes(names, c.L * np.cos(angle), c.L * np.sin(angle))
+    frame.fix("root")
+    frame.add_beams([f"arc.{i}" for i in range(elements)], names[:-1], names[1:], section,
+                    SimpleNamespace(E=c.E, G=c.E / 2.6))
+    frame.add_nodal_load("tip", fy=-c.P)
+    return frame
+
+
+def arc_case(status, repeats, peer_limit, max_dof, history):
+    """A curved member of 10^5 DOF: nothing straight to condense in the old sense; Castigliano
+    with bending and axial energy gives the tip (the polygon of chords is ~5e-10 off the arc)."""
+    c = CANTILEVER
+    elements = math.ceil(min(max_dof, DOF_TARGETS[-1]) / 3)
+    EI, EA = c.E * c.b**4 / 12.0, c.E * c.b * c.b
+    exact = (c.P * c.L / 2 * (-c.L**2 / EI + 1 / EA), -c.P * c.L * math.pi / 4 * (c.L**2 / EI + 1 / EA))
+    case = f"quarter circle {elements} el, {3 * elements} DOF"
+
+    def ours(**options):
+        result = fea_solve(quarter_circle(elements), **options)
+        return np.array([result.displacement("tip").ux, result.displacement("tip").uy])
+
+    ours_time, tip = median_time(ours, repeats)
+    rows = [row(case, OURS, ours_time, ours_time, tip, tip, exact,
+                note="build + solve (the curved chain condensed in flexibility form)")]
+    raw_time, raw_tip = median_time(lambda: ours(condense_chains=False), max(1, repeats // 2))
+    rows.append(row(case, "ours, condense_chains=False", raw_time, ours_time, raw_tip, tip, exact,
+                    note="every element in the system, iterated on the element equations"))
+    model = peers.linear_model(quarter_circle(elements))
+    for name in PEER_NAMES:
+        predicted = _predict(history[name], 3 * elements, MIN_EXPONENT.get(name, 1.0))
+        if status[name] is None and predicted > peer_limit:
+            rows.append(row(case, name, note=f"skipped: predicted {predicted:.0f} s > {peer_limit:g} s "
+                                             "(from its cantilever times)"))
+            continue
+        solve = peers.PEERS[name][1]
+        seconds, peer_tip, note = run_peer(name, status, lambda: _once(lambda: solve(model, ["tip"])["tip"]))
+        rows.append(row(case, name, seconds, ours_time, peer_tip, tip, exact, note=note))
     return rows
 
 
@@ -307,6 +364,14 @@ def targets(rows):
         verdict = ("PASS" if t < 1.0 else "MISS") if poses == "1000" else "n/a"
         out.append({"target": "1000-pose sweep < 1 s", "verdict": verdict,
                     "measured": f"finger_fea.sweep of {poses} poses: {t:.2f} s"})
+    for solver in (OURS, "ours, condense_chains=False"):
+        for r in [r for r in rows if r["case"].startswith(("cantilever", "quarter circle")) and r["solver"] == solver
+                  and int(r["case"].split(", ")[1].split()[0]) >= DOF_TARGETS[-1]]:
+            error = r["tip_rel_error_vs_closed_form"]
+            measured = (f"{r['case']}, {solver}: tip error {error:.1e} ({r['time_s']:.2f} s)" if error is not None
+                        else f"{r['case']}, {solver}: {r['note']}")
+            out.append({"target": "10^5 DOF exact however meshed (tip vs closed form within 1e-8)",
+                        "verdict": "PASS" if error is not None and error < 1e-8 else "MISS", "measured": measured})
     big = [r for r in rows if r["case"].startswith("cantilever") and r["solver"] == OURS][-1:]
     for r in big:
         error = r["tip_rel_error_vs_closed_form"]
@@ -381,7 +446,9 @@ def main(argv=None) -> dict:
     sections = (finger_sections(config.design, fea.elements_per_bone, arm) if arm is not None
                 else finger_sections(config.design, fea.elements_per_bone))
     rows = finger_case(config, sections, status, args.repeats)
-    rows += refinement_case(status, args.repeats, args.peer_limit, args.max_dof)
+    history = {name: [] for name in PEER_NAMES}     # peer -> [(dof, seconds)] on the cantilevers
+    rows += refinement_case(status, args.repeats, args.peer_limit, args.max_dof, history)
+    rows += arc_case(status, args.repeats, args.peer_limit, args.max_dof, history)
     rows += sweep_case(config, sections, status, args.sweep_poses)
     report = {"environment": env, "rows": rows, "targets": targets(rows),
               "total_s": time.perf_counter() - start}

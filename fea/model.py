@@ -26,6 +26,7 @@ DOF_NAMES = ("x", "y", "rz")
 THEORIES = ("timoshenko", "euler")
 RELEASE_ENDS = ("start", "end")
 DEFAULT_KAPPA = 5.0 / 6.0
+_FLOAT, _STR = {float}, {str}
 
 
 def _number(what: str, value, *, positive=False, nonnegative=False) -> float:
@@ -254,7 +255,7 @@ class Frame:
         if not len(names) == len(xs) == len(ys):
             raise FrameInputError(f"add_nodes: {len(names)} names but {len(xs)} x and {len(ys)} y values")
         finite = math.isfinite
-        if not (all(type(v) is float for v in xs) and all(type(v) is float for v in ys)
+        if not (set(map(type, xs)) <= _FLOAT and set(map(type, ys)) <= _FLOAT
                 and all(map(finite, xs)) and all(map(finite, ys))):
             xs = [_number(f"x of node '{n}'", v) for n, v in zip(names, xs)]
             ys = [_number(f"y of node '{n}'", v) for n, v in zip(names, ys)]
@@ -309,7 +310,7 @@ class Frame:
 
     @staticmethod
     def _check_new_names(names, existing, what):
-        if not all(type(name) is str for name in names) or not all(names):
+        if not set(map(type, names)) <= _STR or not all(names):
             for name in names:
                 if not isinstance(name, str) or not name:
                     raise FrameInputError(f"{what} = {name!r} must be a non-empty string")
@@ -457,6 +458,11 @@ class CompiledFrame:
     axial_EA: np.ndarray = None     # (na,) EA of trusses and strings, NaN for springs
     load_components: np.ndarray = None  # (nl, 3) fx, fy, mz as given (in ``load_is_global`` axes)
     load_is_global: np.ndarray = None   # (nl,) bool: fx, fy in global axes (else local)
+
+    @property
+    def pretension_scale(self) -> float:
+        """2 sum |N0| of the pretensions and preloads (part of the equilibrium check's scale)."""
+        return 2.0 * float(np.abs(self.axial_n0).sum()) if self.axial_n0.size else 0.0
 
     @staticmethod
     def geometry(xy, nodes):

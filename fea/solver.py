@@ -35,7 +35,7 @@ def solve(frame: Frame, *, condense_chains: bool = True, refinement_steps: int =
     reactions and loads differ by more than ``equilibrium_tol`` (relative).
     """
     options = Options(condense_chains, refinement_steps, max_string_iterations, equilibrium_tol, estimate_condition)
-    check_options(refinement_steps, max_string_iterations, equilibrium_tol)
+    check_options(refinement_steps, max_string_iterations, equilibrium_tol)     # before compiling
     cf = frame.compile()
     solution = solve_poses(cf, cf.xy[None], cf.nodal_force[None], options)
     sums = solution.equilibrium_sums[0]

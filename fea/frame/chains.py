@@ -205,12 +205,13 @@ class ChainElements:
             g2 = self.dx**2 + self.dy**2
             turn = delta[..., 0] * self.dy - delta[..., 1] * self.dx
             ua[..., 2] += np.divide(turn, g2, out=np.zeros_like(turn), where=topo.release[:, 0] & (g2 > 0))
-        cut = el.wrench_at(W[:, chain], self.h[..., 0], self.h[..., 1])          # at each element end
+        cut = W[:, chain]                                     # the wrench at each element end
+        cut[..., 2] += self.h[..., 0] * cut[..., 1] - self.h[..., 1] * cut[..., 0]
         step = (self.C @ cut[..., None])[..., 0]              # element deformations, carried to a:
         x, y = self.q_rel[..., 0], self.q_rel[..., 1]
         step[..., 0] += step[..., 2] * y
         step[..., 1] -= step[..., 2] * x
-        total = np.cumsum(step, axis=1)
+        total = step.cumsum(axis=1)
         if first.size > 1:                                    # restart the running sums per chain
             offset = np.zeros((total.shape[0], first.size, 3))
             offset[:, 1:] = total[:, first[1:] - 1]

@@ -81,7 +81,7 @@ def validate(cf, xy, where):
     nodes = np.concatenate([cf.beam_nodes, cf.axial_nodes]) if len(cf.axial_names) else cf.beam_nodes
     d = xy[:, nodes[:, 1]] - xy[:, nodes[:, 0]]
     length = np.hypot(d[..., 0], d[..., 1])
-    if not (length > 1e-12 * np.maximum(1.0, np.abs(d).max())).all():
+    if not np.logical_and.reduce(length > 1e-12 * max(1.0, float(np.maximum.reduce(np.abs(d), axis=None))), axis=None):
         limit = 1e-12 * np.maximum(1.0, np.abs(xy[:, nodes[:, 0]]).max(axis=-1))
         short = np.argwhere(length <= limit)
         if short.size:
@@ -152,9 +152,11 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
     history = []
     conditioning = None
     todo = np.arange(P)
+    elongation = np.zeros((P, na))
     while todo.size:                                                              # 7
-        iterations[todo] += 1
-        on = active[todo]
+        sel = slice(None) if todo.size == P else todo       # a view when every pose is solved
+        iterations[sel] += 1
+        on = active[sel]
 
         def slack_names(j, todo=todo):
             return [cf.axial_names[i] for i in (~active[todo[j]]).nonzero()[0]]
@@ -184,15 +186,16 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         load = system.loads(nodal_c, None, todo, on)
         first = system.loads(nodal_c, f_eq, todo, on) if flex.has_loads else load
         u_todo, steps, final = system.solve(todo, on, load, first, options.refinement_steps, M)
-        u[todo] = u_todo
+        u[sel] = u_todo
         if P == 1 and options.estimate_condition and M is not None:
             conditioning = M.conditioning(steps[0])
         elif P == 1:
             conditioning = Conditioning(np.nan, np.nan, steps[0])
         if na:
-            trial[todo] = axial.n0 + axial.k[todo] * system.elongation(u_todo, todo)
-        t = tolerance[todo, None]
-        wanted = np.where(on, trial[todo] >= -t, trial[todo] > t) | ~is_string
+            elongation[sel] = system.elongation(u_todo, todo)
+            trial[sel] = axial.n0 + axial.k[sel] * elongation[sel]
+        t = tolerance[sel, None]
+        wanted = np.where(on, trial[sel] >= -t, trial[sel] > t) | ~is_string
         changed = (wanted != on).any(axis=1)
         if not changed.any():
             break
@@ -213,7 +216,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
 
     # element forces and loads of the last solve, if it was of every pose
     final = (final, load) if todo.size == P and final is not None else None
-    solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final)   # 8
+    solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final, elongation)   # 8
     solution.iterations, solution.reactivated, solution.conditioning = iterations, reactivated, conditioning
     solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex)  # 9
     failing = (~(solution.equilibrium_residual <= options.equilibrium_tol)).nonzero()[0]
@@ -228,7 +231,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
     return solution
 
 
-def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=None) -> Solution:
+def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=None, elongation=None) -> Solution:
     """Reactions from the element forces, element end forces, chain interiors, axial forces.
     ``final``: the element forces and wrenches at u, if the solve already formed them."""
     n, nb = len(cf.node_names), len(cf.beam_names)
@@ -270,7 +273,8 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
             nce = topo.order.size
             beam_end[:, order, :3], beam_end[:, order, 3:] = local[:, 2 * k:2 * k + nce], local[:, 2 * k + nce:]
     axial_force = np.where(active, trial, 0.0)
-    elongation = system.elongation(u, everything) if axial.a.size else np.zeros((P, 0))
+    if elongation is None:
+        elongation = system.elongation(u, everything) if axial.a.size else np.zeros((P, 0))
     load_local = flex.loads.local if flex.loads is not None else np.zeros((P, 0, 3))
     unrestrained = (system.unrestrained & ~system.fixed).nonzero()[0]
     return Solution(
@@ -293,17 +297,18 @@ def equilibrium(cf, xy, nodal, solution, flex):
         point = xy[:, cf.beam_nodes[lb, 0]] + cf.load_at[None, :, None] * np.stack([c, s], axis=-1)
         load = np.concatenate([load, flex.loads.global_], axis=1)
         at = np.concatenate([xy, point], axis=1)
-    low, high = xy.min(axis=1), xy.max(axis=1)
-    centre = (low + high) / 2
-    ell = np.maximum(np.hypot(*(high - low).T), 1e-300)
+    low, high = np.minimum.reduce(xy, axis=1), np.maximum.reduce(xy, axis=1)
+    centre = (low + high) * 0.5
+    extent = high - low
+    ell = np.maximum(np.sqrt(np.add.reduce(extent * extent, axis=1)), 1e-300)
     r = at - centre[:, None, :]
-    sums = load.sum(axis=1)
-    centred = (r[..., 0] * load[..., 1] - r[..., 1] * load[..., 0]).sum(axis=1) + sums[:, 2]
-    sizes = np.abs(load).sum(axis=1)
+    sums = np.add.reduce(load, axis=1)
+    centred = np.add.reduce(r[..., 0] * load[..., 1] - r[..., 1] * load[..., 0], axis=1) + sums[:, 2]
+    sizes = np.add.reduce(np.abs(load), axis=1)
     # preloads and pretensions are self-equilibrated pairs: they count towards the scale, so a
     # structure loaded only by them is judged against their size, not against ~0
-    total = sizes[:, 0] + sizes[:, 1] + sizes[:, 2] / ell + 2.0 * float(np.abs(cf.axial_n0).sum())
+    total = sizes[:, 0] + sizes[:, 1] + sizes[:, 2] / ell + cf.pretension_scale
     worst = np.maximum(np.maximum(np.abs(sums[:, 0]), np.abs(sums[:, 1])), np.abs(centred / ell))
-    relative = np.divide(worst, total, out=np.zeros_like(total), where=total > 0)
+    relative = worst / np.maximum(total, 1e-300)         # 0 when nothing is loaded (worst = 0 too)
     sums[:, 2] = centred + centre[:, 0] * sums[:, 1] - centre[:, 1] * sums[:, 0]     # about the origin
     return sums, relative

@@ -25,6 +25,7 @@ from scipy.linalg import lapack
 
 from linkfinger.fea.results import Conditioning
 
+_amax, _add = np.maximum.reduce, np.add.reduce     # the ufuncs themselves: no Python wrapper per call
 MAX_REFINEMENT = 12       # refinement steps at most, then conjugate gradients
 CG_MAX = 300
 REFINED = 1e-12           # |correction| / |x| below which a pose counts as solved
@@ -165,7 +166,7 @@ class System:
     def elongation(self, u, poses):
         """(s, na) elongation of the axial members from u (s, 3nc), formed in u's precision."""
         ue = u[:, self.axial_dofs].reshape(u.shape[0], -1, 2, 2)
-        return ((ue[:, :, 1] - ue[:, :, 0]) * self.axial.e[poses]).sum(axis=-1).astype(float)
+        return _add((ue[:, :, 1] - ue[:, :, 0]) * self.axial.e[poses], axis=-1).astype(float)
 
     def compress(self, values):
         """(P, n, 3) per frame node -> (P, 3 nc) per system DOF."""
@@ -187,7 +188,7 @@ class System:
             out = (wa, wb, d0)
         if axial.a.size:
             ue = u[:, self.axial_dofs].reshape(s, -1, 2, 2)
-            N = (axial.k[poses] * on) * ((ue[:, :, 1] - ue[:, :, 0]) * axial.e[poses]).sum(axis=-1).astype(float)
+            N = (axial.k[poses] * on) * _add(((ue[:, :, 1] - ue[:, :, 0]) * axial.e[poses]), axis=-1).astype(float)
             f = N[..., None] * axial.e[poses]
             parts.append(np.concatenate([-f, f], axis=2).reshape(s, -1))
         if not parts:
@@ -276,13 +277,13 @@ class System:
             for step in range(MAX_REFINEMENT):
                 r = residual(x)
                 current = True
-                history.append(float(np.abs(r).max()))
+                history.append(float(_amax(np.abs(r), axis=None)))
                 dx = M.apply(r)
-                size = float(np.abs(dx).max())
+                size = float(_amax(np.abs(dx), axis=None))
                 if size > 0.5 * previous:                 # refinement stalls here: stop it
                     break
                 previous = size
-                if step + 1 >= refinement_steps and not size > 4e-16 * float(np.abs(x).max()):
+                if step + 1 >= refinement_steps and not size > 4e-16 * float(_amax(np.abs(x), axis=None)):
                     break                                 # below the round-off of x: leave it
                 x += dx
                 current = False
@@ -291,7 +292,7 @@ class System:
         else:
             history, current = self._refine(x, residual, M, refinement_steps, s)
             previous = self._previous
-        hard = (previous > REFINED * np.abs(x).max(axis=1, initial=0.0).astype(float)).nonzero()[0]
+        hard = (previous > REFINED * _amax(np.abs(x), axis=1, initial=0.0).astype(float)).nonzero()[0]
         if hard.size:
             current = False
             x[hard] = self._cg(poses[hard], on[hard], load[hard], x[hard], M, hard, history)
@@ -431,7 +432,8 @@ class Preconditioner:
         number of the scaled matrix is below 1e10 (then it certainly is not); sparse, always."""
         if not self.system.dense or self.inverse_failed:
             return np.ones(self.s, dtype=bool)
-        self._norms = np.abs(self.scaled).sum(axis=1).max(axis=1), np.abs(self.inverse).sum(axis=1).max(axis=1)
+        self._norms = (_amax(_add(np.abs(self.scaled), axis=1), axis=1),
+                       _amax(_add(np.abs(self.inverse), axis=1), axis=1))
         return ~(self._norms[0] * self._norms[1] < 1e10)
 
     def shifted(self, shift):
@@ -450,7 +452,8 @@ class Preconditioner:
         if self.system.dense:
             norm, norm_inv = getattr(self, "_norms", None) or (
                 np.abs(self.scaled).sum(axis=1).max(axis=1), np.abs(self.inverse).sum(axis=1).max(axis=1))
-            unscaled = np.abs(self.data[0]).sum(axis=0).max() * np.abs(self.unscaled_inverse[0]).sum(axis=0).max()
+            unscaled = (_amax(_add(np.abs(self.data[0]), axis=0), axis=None)
+                        * _amax(_add(np.abs(self.unscaled_inverse[0]), axis=0), axis=None))
             return Conditioning(float(unscaled), float(norm[0] * norm_inv[0]), list(history))
         n, lu = self.m, self.lu
         if n <= 4:

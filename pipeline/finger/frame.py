@@ -65,6 +65,16 @@ def string_section(diameter: float):
     return circle(diameter, name="string")
 
 
+@lru_cache(maxsize=256)
+def _run_names(start: str, end: str, n: int):
+    """Names of a member's n elements and n - 1 interior nodes (pure functions of the topology,
+    formatted once), the nodes along it, its releases and the interior nodes' recipes."""
+    inner = tuple(f"{start}{end}#{i}" for i in range(1, n))
+    elements = tuple(f"{start}{end}.{i + 1}" for i in range(n))
+    recipe = tuple((inner[i - 1], (start, end, i / n)) for i in range(1, n))
+    return inner, elements, (start, *inner, end), recipe
+
+
 def tip_force_vector(pose, loads) -> np.ndarray:
     return tip_force_vectors(np.array([pose.theta1]), np.array([pose.theta2]), loads)[0]
 
@@ -94,13 +104,11 @@ def build_finger_frame(pose, sections: FingerSections, loads, material, string_m
     for start, end, chain, part, release_end in runs:
         n = len(chain)
         (ax, ay), (bx, by) = map(float, pts[start]), map(float, pts[end])
-        inner = [f"{start}{end}#{i}" for i in range(1, n)]
+        inner, run, along, inner_recipe = _run_names(start, end, n)
         node_names += inner
         xs += [ax + (bx - ax) * i / n for i in range(1, n)]
         ys += [ay + (by - ay) * i / n for i in range(1, n)]
-        recipe.update((inner[i - 1], (start, end, i / n)) for i in range(1, n))
-        run = [f"{start}{end}.{i + 1}" for i in range(n)]
-        along = [start, *inner, end]
+        recipe.update(inner_recipe)
         names += run
         starts += along[:-1]
         ends += along[1:]
@@ -109,7 +117,7 @@ def build_finger_frame(pose, sections: FingerSections, loads, material, string_m
         element_part.update(dict.fromkeys(run, part))
         element_section.update(zip(run, chain))
         if (start, end) in BONES.values():
-            bone_elements[part] = run
+            bone_elements[part] = list(run)
     frame.add_nodes(node_names, xs, ys)
     frame.add_beams(names, starts, ends, chain_sections, material, releases)
 
