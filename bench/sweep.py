@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 
 from linkfinger.cad import kinematics  # noqa: E402
 from linkfinger.fea.batch import solve_batch, stack_poses  # noqa: E402
-from linkfinger.fea.solver import solve
+from linkfinger.fea.solver import solve  # noqa: E402
 from linkfinger.pipeline.config.loader import load_config  # noqa: E402
 from linkfinger.pipeline.finger.frame import build_finger_frame  # noqa: E402
 from linkfinger.pipeline.finger.load_case import analyse_pose, materials, sweep  # noqa: E402

@@ -154,7 +154,7 @@ class Frame:
     # every beam added, in order, with its validated numbers: compile() reads them from here while
     # the beams in ``members`` are still exactly these objects (checked by identity; a member
     # replaced or removed by hand sends compile() back to reading the objects)
-    _beam_log: list = field(default_factory=list, repr=False, compare=False)   # (members, A, I, kappa, material, theory)
+    _beam_log: list = field(default_factory=list, repr=False, compare=False)  # (members, A, I, kappa, material, theory)
 
     def __post_init__(self):
         if self.theory not in THEORIES:
@@ -299,7 +299,8 @@ class Frame:
         short = np.flatnonzero(length <= 1e-12 * np.maximum(1.0, np.maximum(abs(ax), abs(ay))))
         if short.size:
             i = int(short[0])
-            raise FrameInputError(f"element '{names[i]}' has zero length (nodes '{starts[i]}' and '{ends[i]}' coincide)")
+            raise FrameInputError(f"element '{names[i]}' has zero length "
+                                  f"(nodes '{starts[i]}' and '{ends[i]}' coincide)")
         self._material(material, names[0] if names else "beams")
         area, inertia, kappa = self._sections_bulk(sections, names)
         make = Member._make
@@ -426,7 +427,8 @@ class Frame:
         nodes = self.nodes
         a, b = nodes.get(member.start), nodes.get(member.end)
         if a is None or b is None:
-            a, b = self._node(member.start, f"element '{member.name}'"), self._node(member.end, f"element '{member.name}'")
+            owner = f"element '{member.name}'"
+            a, b = self._node(member.start, owner), self._node(member.end, owner)
         if math.hypot(b.x - a.x, b.y - a.y) <= 1e-12 * max(1.0, abs(a.x), abs(a.y)):
             raise FrameInputError(f"element '{member.name}' has zero length (nodes '{a.name}' and '{b.name}' coincide)")
         self.members[member.name] = member
@@ -489,7 +491,8 @@ class CompiledFrame:
         beams = [m for m in members if m.kind == "beam"]
         axial = [m for m in members if m.kind != "beam"] if len(beams) < len(frame.members) else []
         beam_props = cls._beam_properties(frame, beams)
-        beam_nodes = np.array([[index[m.start] for m in beams], [index[m.end] for m in beams]], dtype=int).T.reshape(-1, 2)
+        beam_nodes = np.array([[index[m.start] for m in beams], [index[m.end] for m in beams]],
+                              dtype=int).T.reshape(-1, 2)
         axial_nodes = np.array([[index[m.start] for m in axial], [index[m.end] for m in axial]],
                                dtype=int).T.reshape(-1, 2)
         axial_length, _, _ = cls.geometry(xy, axial_nodes)

@@ -40,14 +40,16 @@ def solve(frame: Frame, *, condense_chains: bool = True, refinement_steps: int =
     solution = solve_poses(cf, cf.xy[None], cf.nodal_force[None], options)
     sums = solution.equilibrium_sums[0]
     lb = cf.load_beam
-    beam_loads = {int(i): (cf.load_at[lb == i], solution.load_local[0][lb == i]) for i in np.unique(lb)} if lb.size else {}
+    beam_loads = {int(i): (cf.load_at[lb == i], solution.load_local[0][lb == i]) for i in np.unique(lb)} if (
+        lb.size) else {}
     return FrameResult(
         node_names=cf.node_names, displacement_array=solution.displacements[0], reaction_array=solution.reactions[0],
         supported=cf.fixed.any(axis=1), beam_names=cf.beam_names, beam_end_local=solution.beam_end_local[0],
         beam_length=solution.beam_length[0], beam_loads=beam_loads, axial_names=cf.axial_names,
         axial_kind=cf.axial_kind, axial_force=solution.axial_force[0], axial_elongation=solution.axial_elongation[0],
         axial_length=solution.axial_length[0], slack=solution.slack[0],
-        equilibrium=Equilibrium(float(sums[0]), float(sums[1]), float(sums[2]), float(solution.equilibrium_residual[0])),
+        equilibrium=Equilibrium(float(sums[0]), float(sums[1]), float(sums[2]),
+                                float(solution.equilibrium_residual[0])),
         conditioning=solution.conditioning, iterations=int(solution.iterations[0]),
         inactive_rotations=solution.inactive_rotations, condensed_chains=solution.condensed_chains,
         reactivated_strings=[n for n, r in zip(cf.axial_names, solution.reactivated[0]) if r],

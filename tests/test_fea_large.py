@@ -145,7 +145,8 @@ def _stepped_curved_frame(condense_is_possible=True):
     for leg, (start, end, bulge) in {"L": ("A", "B", -15.0), "Rt": ("D", "C", 15.0)}.items():
         n = 40
         t = np.linspace(0.0, 1.0, n + 1)[1:-1]
-        a, b = np.array([frame.nodes[start].x, frame.nodes[start].y]), np.array([frame.nodes[end].x, frame.nodes[end].y])
+        a = np.array([frame.nodes[start].x, frame.nodes[start].y])
+        b = np.array([frame.nodes[end].x, frame.nodes[end].y])
         pts = a + np.outer(t, b - a) + np.outer(np.sin(math.pi * t), [bulge, 0.0])
         names = [start] + [f"{leg}#{i}" for i in range(1, n)] + [end]
         frame.add_nodes(names[1:-1], pts[:, 0], pts[:, 1])

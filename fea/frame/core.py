@@ -180,7 +180,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
                                         flex.b, flex.release, axial.a, axial.b)
             d = doubt.nonzero()[0]
             kinematics.check(xy[todo[d]], (on & constrains[todo])[d], flex.dx[todo[d]], flex.dy[todo[d]],
-                             axial.e[todo[d]], lambda j: where_sub(d[j]), lambda j: slack_names(d[j]))
+                             axial.e[todo[d]], lambda j, d=d: where_sub(d[j]), lambda j, d=d: slack_names(d[j]))
             if M.inverse_failed:         # singular in floating point, yet kinematically sound
                 M = M.shifted(1e-14)
         load = system.loads(nodal_c, None, todo, on)
@@ -225,9 +225,9 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         sums = solution.equilibrium_sums[p]
         extra = f"scaled condition estimate {conditioning.scaled:.3g}; " if conditioning is not None and P == 1 else ""
         raise EquilibriumError(
-            f"{where(p)}equilibrium residual {solution.equilibrium_residual[p]:.3g} (relative) exceeds equilibrium_tol = "
-            f"{options.equilibrium_tol:g}: sum fx = {sums[0]:.3g} N, fy = {sums[1]:.3g} N, mz = {sums[2]:.3g} N mm "
-            f"({extra}condense_chains={options.condense_chains})")
+            f"{where(p)}equilibrium residual {solution.equilibrium_residual[p]:.3g} (relative) exceeds "
+            f"equilibrium_tol = {options.equilibrium_tol:g}: sum fx = {sums[0]:.3g} N, fy = {sums[1]:.3g} N, "
+            f"mz = {sums[2]:.3g} N mm ({extra}condense_chains={options.condense_chains})")
     return solution
 
 
@@ -250,7 +250,9 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
     if flex.a.size:
         wa, wb, d0 = wrenches
         keep, k = flex.keep, flex.n_keep
-        parts, cos, sin = ([wa[:, :k], wb[:, :k]], [flex.cos[:, keep]] * 2, [flex.sin[:, keep]] * 2) if k else ([], [], [])
+        parts, cos, sin = [], [], []
+        if k:
+            parts, cos, sin = [wa[:, :k], wb[:, :k]], [flex.cos[:, keep]] * 2, [flex.sin[:, keep]] * 2
         if flex.chains is not None:
             start, end = flex.chains.recover(displacements, wb[:, k:], d0[:, k:])
             order = topo.sel

@@ -132,8 +132,8 @@ class System:
         if self.dense:
             self._entries = np.concatenate([flex_rows * m + flex_cols, axial_rows * m + axial_cols])
         else:
-            self.pattern = _BlockPattern(np.concatenate([flex_rows, axial_rows]), np.concatenate([flex_cols, axial_cols]),
-                                         m)
+            self.pattern = _BlockPattern(np.concatenate([flex_rows, axial_rows]),
+                                         np.concatenate([flex_cols, axial_cols]), m)
 
     def _pattern(self, reduced):
         rows, cols = [], []

@@ -101,7 +101,8 @@ def analyse_pose(config, sections, cd: float, dg: float) -> PoseResult:
     try:
         result = solve(model.frame)
     except FrameError as exc:
-        raise AnalysisError(f"the finger frame at CD = {cd:g}, DG = {dg:g} mm cannot carry the load case: {exc}") from None
+        raise AnalysisError(
+            f"the finger frame at CD = {cd:g}, DG = {dg:g} mm cannot carry the load case: {exc}") from None
     if len(result.slack_strings) == len(result.string_forces):
         raise AnalysisError(
             f"both strings go slack at CD = {cd:g}, DG = {dg:g} mm with loads.tip_angle = "
