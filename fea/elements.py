@@ -1,10 +1,12 @@
 """Batched element mathematics for 2D frames (arrays of shape (n_el, 6, 6) and (n_el, 6)).
 
-Local DOF order per element: [u1, v1, rz1, u2, v2, rz2]; u along the member from its start
-node to its end node, v perpendicular (local y = local x rotated +90 degrees), rz counter-
-clockwise.  The beam stiffness is the exact two-node Timoshenko element (Euler-Bernoulli when
-phi = 0): for an unloaded span it reproduces the exact solution, which is what makes the
-chain condensation in ``fea.solver`` and the point-load equivalents below exact.
+Two forms of the same exact element.  The classic stiffness form (first part): local DOF order
+[u1, v1, rz1, u2, v2, rz2]; u along the member from its start node to its end node, v
+perpendicular (local y = local x rotated +90 degrees), rz counter-clockwise; the exact two-node
+Timoshenko element (Euler-Bernoulli when phi = 0), its static condensation at a moment release
+and the consistent point loads of its exact shape functions.  The deformation form (second part,
+what fea.frame solves with) describes the element by its cantilever flexibility; for an unloaded
+span both reproduce the exact solution, and tests/test_fea_elements.py checks that they agree.
 
 Internal-force sign convention (used everywhere in ``fea``): at a cut at distance x from the
 start node, N is tension positive; M is positive when it compresses the +y_local fibres

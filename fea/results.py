@@ -186,30 +186,3 @@ class FrameResult:
         if name not in index:
             raise FrameInputError(f"unknown {what} '{name}'")
         return index[name]
-
-
-def equilibrium_of(cf, reactions, cos, sin) -> Equilibrium:
-    """Resultant of reactions plus applied loads.  The reported moment is about the global
-    origin; the relative measure takes moments about the centre of the nodes' bounding box and
-    divides by the total load, counting couples as force times the frame's size ell."""
-    lb = cf.load_beam
-    c, s = cos[lb], sin[lb]
-    px, py, mz = cf.load_local.T if lb.size else (np.zeros(0),) * 3
-    start = cf.xy[cf.beam_nodes[lb, 0]] if lb.size else np.zeros((0, 2))
-    point = start + cf.load_at[:, None] * np.stack([c, s], axis=1)
-    forces = np.concatenate([reactions, cf.nodal_force, np.stack([c * px - s * py, s * px + c * py, mz], axis=1)])
-    where = np.concatenate([cf.xy, cf.xy, point])
-    low, high = cf.xy.min(axis=0), cf.xy.max(axis=0)
-    ell = max(float(np.hypot(*(high - low))), 1e-300)
-
-    def moment_about(origin):
-        r = where - origin
-        return float((r[:, 0] * forces[:, 1] - r[:, 1] * forces[:, 0] + forces[:, 2]).sum())
-
-    fx, fy = float(forces[:, 0].sum()), float(forces[:, 1].sum())
-    # preloads and pretensions are self-equilibrated pairs: they count towards the scale, so a
-    # structure loaded only by them is judged against their size, not against ~0
-    total = float(np.abs(forces[:, :2]).sum() + np.abs(forces[:, 2]).sum() / ell + 2.0 * np.abs(cf.axial_n0).sum())
-    centred = moment_about((low + high) / 2) / ell
-    relative = max(abs(fx), abs(fy), abs(centred)) / total if total > 0 else 0.0
-    return Equilibrium(fx, fy, moment_about(np.zeros(2)), relative)
