@@ -52,25 +52,38 @@ class ChainTopology:
         beam_degree = np.bincount(incident, minlength=n_nodes)
         degree = beam_degree + np.bincount(axial_nodes.ravel(), minlength=n_nodes)
         candidate = (degree == 2) & (beam_degree == 2) & ~fixed.any(axis=1) & ~loaded_node
-        # the two beam incidences of each candidate node, and whether either forbids a chain there
-        by_node = np.argsort(incident, kind="stable")
-        first = np.searchsorted(incident[by_node], np.arange(n_nodes))
-        nodes = candidate.nonzero()[0]
-        ia, ib = by_node[first[nodes]], by_node[first[nodes] + 1]
-        ba, bb = ia // 2, ib // 2
-        released = release.ravel()
-        keep = ~loaded_beam[ba] & ~loaded_beam[bb] & ~released[ia] & ~released[ib] & (ba != bb)
-        nodes, ba, bb = nodes[keep], ba[keep], bb[keep]
-        if nodes.size == 0:
-            return
-        self.interior[nodes] = True
         start_of, end_of = beam_nodes[:, 0], beam_nodes[:, 1]
-        forward = (end_of[ba] == nodes) & (start_of[bb] == nodes)      # ba -> bb, both pointing on
-        backward = (end_of[bb] == nodes) & (start_of[ba] == nodes)
-        if np.all(forward | backward):
-            walk, flip = self._ordered(nb, np.where(forward, ba, bb), np.where(forward, bb, ba))
+        released = release.ravel()
+        # the usual layout first: members split into elements numbered along them, element e
+        # ending where e + 1 starts; it holds when every candidate node is such a joint
+        joint = (end_of[:-1] == start_of[1:]) & candidate[end_of[:-1]]
+        if joint.sum() == candidate.sum():
+            e = joint.nonzero()[0]
+            keep = ~loaded_beam[e] & ~loaded_beam[e + 1] & ~release[e, 1] & ~release[e + 1, 0]
+            ba, bb = e[keep], e[keep] + 1
+            nodes = end_of[ba]
+            if nodes.size == 0:
+                return
+            self.interior[nodes] = True
+            walk, flip = self._ordered(nb, ba, bb)
         else:
-            walk, flip = self._walked(nb, nodes, ba, bb, beam_nodes)
+            # the two beam incidences of each candidate node, and whether either forbids a chain
+            by_node = np.argsort(incident, kind="stable")
+            first = np.searchsorted(incident[by_node], np.arange(n_nodes))
+            nodes = candidate.nonzero()[0]
+            ia, ib = by_node[first[nodes]], by_node[first[nodes] + 1]
+            ba, bb = ia // 2, ib // 2
+            keep = ~loaded_beam[ba] & ~loaded_beam[bb] & ~released[ia] & ~released[ib] & (ba != bb)
+            nodes, ba, bb = nodes[keep], ba[keep], bb[keep]
+            if nodes.size == 0:
+                return
+            self.interior[nodes] = True
+            forward = (end_of[ba] == nodes) & (start_of[bb] == nodes)      # ba -> bb, both pointing on
+            backward = (end_of[bb] == nodes) & (start_of[ba] == nodes)
+            if np.all(forward | backward):
+                walk, flip = self._ordered(nb, np.where(forward, ba, bb), np.where(forward, bb, ba))
+            else:
+                walk, flip = self._walked(nb, nodes, ba, bb, beam_nodes)
         if walk.size == 0:
             self.interior[:] = False
             return

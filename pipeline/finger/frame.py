@@ -89,8 +89,6 @@ def build_finger_frame(pose, sections: FingerSections, loads, material, string_m
     frame = Frame(theory=theory)
     pts = pose.points
     joints = ("A", "B", "H", "J", "K", "C", "E", "D", "F", "G", "I")
-    frame.add_nodes(joints, [float(pts[n][0]) for n in joints], [float(pts[n][1]) for n in joints])
-    frame.fix("A", "x", "y", "rz")
     recipe = {name: (name, name, 0.0) for name in joints}
     element_part, element_section, bone_elements = {}, {}, {}
     # every member start->end as elements, one per section, with interior nodes evenly spaced; a
@@ -99,7 +97,8 @@ def build_finger_frame(pose, sections: FingerSections, loads, material, string_m
     runs.append(("J", "K", sections.tip, "distal", False))
     runs += [(start, end, sections.arms[f"{start}{end}"], part, False)
              for part, arms in ARMS.items() for start, end in arms]
-    node_names, xs, ys = [], [], []
+    node_names = list(joints)
+    xs, ys = [float(pts[n][0]) for n in joints], [float(pts[n][1]) for n in joints]
     names, starts, ends, chain_sections, releases = [], [], [], [], []
     for start, end, chain, part, release_end in runs:
         n = len(chain)
@@ -119,6 +118,7 @@ def build_finger_frame(pose, sections: FingerSections, loads, material, string_m
         if (start, end) in BONES.values():
             bone_elements[part] = list(run)
     frame.add_nodes(node_names, xs, ys)
+    frame.fix("A", "x", "y", "rz")
     frame.add_beams(names, starts, ends, chain_sections, material, releases)
 
     string = string_section(loads.string_diameter)
