@@ -192,15 +192,18 @@ def cantilever_local(EA, EI, kGA, L):
     Exact for an unloaded Timoshenko span (kGA = inf: Euler-Bernoulli): a wrench (N, V, M) at the
     free end gives u = N L/EA, v = V (L^3/3EI + L/kGA) + M L^2/2EI, rz = V L^2/2EI + M L/EI.
     """
-    return L / EA, L**3 / (3.0 * EI) + L / kGA, L * L / (2.0 * EI), L / EI
+    over = L / EI
+    return L / EA, over * (L * L) / 3.0 + L / kGA, over * L / 2.0, over
 
 
 def stiffness_local(EA, EI, kGA, L):
     """Inverse of :func:`cantilever_local`: (EA/L, 12EI/(L^3(1+phi)), -6EI/(L^2(1+phi)),
     EI(4+phi)/(L(1+phi))), the exact Timoshenko stiffness of the end b with a clamped."""
-    phi = 12.0 * EI / (kGA * L * L)
-    b = EI / (L**3 * (1.0 + phi))
-    return EA / L, 12.0 * b, -6.0 * b * L, (4.0 + phi) * b * L * L
+    L2 = L * L
+    phi = 12.0 * EI / (kGA * L2)
+    b = EI / (L2 * L * (1.0 + phi))
+    bL = b * L
+    return EA / L, 12.0 * b, -6.0 * bL, (4.0 + phi) * bL * L
 
 
 def rotate_sym(terms, cos, sin):

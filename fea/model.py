@@ -27,6 +27,7 @@ THEORIES = ("timoshenko", "euler")
 RELEASE_ENDS = ("start", "end")
 DEFAULT_KAPPA = 5.0 / 6.0
 _FLOAT, _STR = {float}, {str}
+_new = object.__new__
 
 
 def _number(what: str, value, *, positive=False, nonnegative=False) -> float:
@@ -87,9 +88,10 @@ class Node:
     @classmethod
     def _make(cls, name, x, y, fixed=()):
         """Node(name, x, y, fixed) for values already validated (bulk insertion: a frozen
-        dataclass's __init__ costs about 1 us per node, filling its __dict__ a third of that)."""
-        node = object.__new__(cls)
-        node.__dict__.update(name=name, x=x, y=y, fixed=fixed)
+        dataclass's __init__ costs about 1.7 us per node, filling its __dict__ a sixth of that)."""
+        node = _new(cls)
+        d = node.__dict__
+        d["name"], d["x"], d["y"], d["fixed"] = name, x, y, fixed
         return node
 
 
@@ -111,9 +113,10 @@ class Member:
     @classmethod
     def _make(cls, name, kind, start, end, section, material, release, theory):
         """Member(...) for values already validated (bulk insertion, see Node._make)."""
-        member = object.__new__(cls)
-        member.__dict__.update(name=name, kind=kind, start=start, end=end, section=section, material=material,
-                               release=release, theory=theory, stiffness=0.0, initial_force=0.0)
+        member = _new(cls)
+        d = member.__dict__
+        d["name"], d["kind"], d["start"], d["end"], d["section"] = name, kind, start, end, section
+        d["material"], d["release"], d["theory"], d["stiffness"], d["initial_force"] = material, release, theory, 0.0, 0.0
         return member
 
 
