@@ -39,6 +39,7 @@ class ChainTopology:
 
     def __init__(self, n_nodes, beam_nodes, axial_nodes, fixed, loaded_node, loaded_beam, release, enabled):
         nb = len(beam_nodes)
+        self._identity = False
         self.in_chain = np.zeros(nb, dtype=bool)
         self.interior = np.zeros(n_nodes, dtype=bool)
         self.count = 0
@@ -96,8 +97,8 @@ class ChainTopology:
         self.order, self.flip = walk, flip
         # every beam in chains, in beam order (a frame made of members split into elements):
         # index with a slice, which views instead of copying
-        self.sel = slice(None) if walk.size == nb and walk[-1] == nb - 1 and not flip.any() and np.all(
-            walk[1:] > walk[:-1]) else walk
+        self.sel = slice(None) if walk.size == nb and (self._identity or (
+            not flip.any() and np.all(walk[1:] > walk[:-1]))) else walk
         self.in_chain[walk] = True
         rel_first, rel_last = release[walk[first]], release[walk[last]]
         self.ends = np.empty((first.size, 2), dtype=int)
@@ -131,6 +132,7 @@ class ChainTopology:
             linked[succ_beam] = True
             walk = member.nonzero()[0]
             self._new_chain = ~linked[walk]
+            self._identity = True           # ascending beam order, none reversed
             return walk, np.zeros(walk.size, dtype=bool)
         pred = np.full(nb, -1)
         pred[succ_beam] = pred_beam

@@ -165,9 +165,9 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
             return where(todo[j])
 
         data, diagonal = system.assemble(todo, on)                                # 5
-        zero = np.argwhere(diagonal <= 0)
-        if zero.size:
-            j, i = zero[0]
+        zero = diagonal <= 0
+        if zero.any():
+            j, i = np.argwhere(zero)[0]
             raise MechanismError(f"{where_sub(j)}"
                                  f"{_zero_stiffness_message(cf, dof_name(system.free_index[i]), slack_names(j))}")
         M = system.factor(data, diagonal) if system.m else None                   # 6
