@@ -116,7 +116,8 @@ class Member:
         member = _new(cls)
         d = member.__dict__
         d["name"], d["kind"], d["start"], d["end"], d["section"] = name, kind, start, end, section
-        d["material"], d["release"], d["theory"], d["stiffness"], d["initial_force"] = material, release, theory, 0.0, 0.0
+        d["material"], d["release"], d["theory"] = material, release, theory
+        d["stiffness"] = d["initial_force"] = 0.0
         return member
 
 

@@ -76,7 +76,9 @@ def _run_names(start: str, end: str, n: int):
 
 
 def tip_force_vector(pose, loads) -> np.ndarray:
-    return tip_force_vectors(np.array([pose.theta1]), np.array([pose.theta2]), loads)[0]
+    """Global (fx, fy) of the tip load at one pose (tip_force_vectors for a single pose)."""
+    angle = float(pose.theta1) + float(pose.theta2) + math.radians(loads.tip_angle)
+    return np.array([loads.tip_N * math.cos(angle), loads.tip_N * math.sin(angle)])
 
 
 def tip_force_vectors(theta1, theta2, loads) -> np.ndarray:
