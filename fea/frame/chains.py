@@ -28,6 +28,11 @@ from scipy.sparse.csgraph import depth_first_order
 from linkfinger.fea import elements as el
 
 
+def _any(x):
+    """x.any() through the ufunc, without numpy's Python wrapper."""
+    return bool(np.logical_or.reduce(x, axis=None))
+
+
 class ChainTopology:
     """Which beams form chains, in traversal order (the same at every pose).
 
@@ -98,12 +103,12 @@ class ChainTopology:
         # every beam in chains, in beam order (a frame made of members split into elements):
         # index with a slice, which views instead of copying
         self.sel = slice(None) if walk.size == nb and (self._identity or (
-            not flip.any() and np.all(walk[1:] > walk[:-1]))) else walk
+            not _any(flip) and np.all(walk[1:] > walk[:-1]))) else walk
         self.in_chain[walk] = True
         rel_first, rel_last = release[walk[first]], release[walk[last]]
         self.ends = np.empty((first.size, 2), dtype=int)
         self.release = np.empty((first.size, 2), dtype=bool)
-        if flip.any():
+        if _any(flip):
             entry = np.where(flip, end_of[walk], start_of[walk])
             self.exit = np.where(flip, start_of[walk], end_of[walk])
             self.release[:, 0] = np.where(flip[first], rel_first[:, 1], rel_first[:, 0])
@@ -213,7 +218,7 @@ class ChainElements:
         topo = self.topo
         chain, first = topo.chain_of, topo.start[:-1]
         ua = u[:, topo.ends[:, 0]]
-        if topo.release[:, 0].any():
+        if _any(topo.release[:, 0]):
             # a released end: the chain's own end rotation follows from d = F W (its other parts
             # are the nodes' displacements): d - d0 = -beta g, g = (-dy, dx, 1)
             delta = (self.F @ W[..., None])[..., 0] - d0

@@ -33,6 +33,11 @@ from linkfinger.fea.model import DOF_NAMES
 from linkfinger.fea.results import Conditioning
 
 
+def _any(x):
+    """x.any() through the ufunc, without numpy's Python wrapper."""
+    return bool(np.logical_or.reduce(x, axis=None))
+
+
 @dataclass
 class Options:
     condense_chains: bool = True
@@ -130,7 +135,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         return 3 * int(system.nodes[i // 3]) + i % 3
 
     pins = system.unrestrained & ~system.fixed
-    if pins.any():
+    if _any(pins):
         loaded_pin = np.argwhere(pins[None] & (system.loads(nodal_c, f_eq, np.arange(P),
                                                             np.zeros((P, na), dtype=bool)) != 0))
         if loaded_pin.size:
@@ -166,7 +171,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
 
         data, diagonal = system.assemble(todo, on)                                # 5
         zero = diagonal <= 0
-        if zero.any():
+        if _any(zero):
             j, i = np.argwhere(zero)[0]
             raise MechanismError(f"{where_sub(j)}"
                                  f"{_zero_stiffness_message(cf, dof_name(system.free_index[i]), slack_names(j))}")
@@ -174,7 +179,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         # a mechanism makes K singular; a pose whose factorised K is certifiably well conditioned
         # cannot be one, the others are judged on their kinematics (independent of conditioning)
         doubt = M.uncertain() if M is not None else np.zeros(todo.size, dtype=bool)
-        if doubt.any():
+        if _any(doubt):
             if kinematics is None:
                 kinematics = Kinematics(cf.node_names, ~topo.interior, cf.fixed, system.held_rotation, flex.a,
                                         flex.b, flex.release, axial.a, axial.b)
@@ -197,7 +202,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "") -> Solution
         t = tolerance[sel, None]
         wanted = np.where(on, trial[sel] >= -t, trial[sel] > t) | ~is_string
         changed = (wanted != on).any(axis=1)
-        if not changed.any():
+        if not _any(changed):
             break
         history.append(active.copy())
         seen = np.zeros(todo.size, dtype=bool)
@@ -256,7 +261,7 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
         if flex.chains is not None:
             start, end = flex.chains.recover(displacements, wb[:, k:], d0[:, k:])
             order = topo.sel
-            if topo.flip.any():
+            if _any(topo.flip):
                 flip = topo.flip[None, :, None]
                 parts += [np.where(flip, end, start), np.where(flip, start, end)]
             else:

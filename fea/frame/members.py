@@ -14,6 +14,11 @@ from linkfinger.fea import elements as el
 from linkfinger.fea.frame.chains import ChainElements, ChainTopology
 
 
+def _any(x):
+    """x.any() through the ufunc, without numpy's Python wrapper."""
+    return bool(np.logical_or.reduce(x, axis=None))
+
+
 def geometry(xy, nodes):
     """Length, cos, sin (P, n_el) of two-node elements at every pose."""
     d = xy[:, nodes[:, 1]] - xy[:, nodes[:, 0]]
@@ -94,7 +99,7 @@ class FlexuralElements:
         self.k_rel = k
         at_a, at_b = release[:, 0], release[:, 1]
         only_b = (at_b & ~at_a).nonzero()[0]
-        if only_b.size or at_a.any():
+        if only_b.size or _any(at_a):
             self.k_rel = k_rel = k.copy()
         if only_b.size:         # a release at b alone: the Schur complement on b's rotation
             kb = k[:, only_b]
