@@ -26,9 +26,11 @@ def solve(frame: Frame, *, condense_chains: bool = True, refinement_steps: int =
     condense_chains: replace every chain of beams (runs through nodes that carry nothing else: no
     support, load, release or third member) by one exact element; results at their interior nodes
     are recovered exactly.  With False every element stays in the solved system, which is then
-    solved to the same accuracy by iteration (slower on fine meshes; a check of the condensation).
-    refinement_steps: iterative-refinement steps at least (more while they converge, then
-    conjugate gradients if needed).  max_string_iterations: limit of the tension-only active-set
+    solved to the same accuracy by iteration (slower on fine meshes; a check of the condensation;
+    measured exact up to 33,334 elements in one member, 10^5 DOF; at 10^5 elements in one member
+    the iteration stalls and the equilibrium check refuses the result).  refinement_steps:
+    iterative-refinement steps at least (more while they converge, then conjugate gradients if
+    needed).  max_string_iterations: limit of the tension-only active-set
     loop (default 2 * strings + 10).  estimate_condition: report 1-norm condition numbers of the
     solved system.  Raises MechanismError for a structure that can move without straining any
     element, StringIterationError if the active set does not settle and EquilibriumError if

@@ -11,7 +11,9 @@ few modes (measured: 33,334 elements, the tip 97 % off), and so is iterative ref
 Iterating with the exact residual fixes that: refinement x += M^-1 r where it converges, else
 conjugate gradients preconditioned by the LU (M^-1 A has a handful of eigenvalues away from 1,
 measured 0.02 ... 1.2 at 10^5 DOF, so CG needs a few dozen steps), both converging to the
-solution of the element equations.
+solution of the element equations.  Measured limit: one member of 10^5 elements left uncondensed
+(3 10^5 DOF) makes the LU indefinite in several modes; CG with a shifted LU then stalls near
+1e-7 and the equilibrium check refuses the result (chains condensed, the same member is exact).
 """
 
 from __future__ import annotations
