@@ -1,26 +1,8 @@
 """General 2D frame FEA (knows nothing about fingers): build a :class:`Frame`, call ``solve``."""
 
-from linkfinger.fea.errors import (
-                        EquilibriumError,
-                        FrameError,
-                        FrameInputError,
-                        MechanismError,
-                        StringIterationError,
-)
-from linkfinger.fea.frame_toml import (
-                        FrameDefinition,
-                        load_frame,
-                        loads_frame,
-                        result_to_dict,
-)
-from linkfinger.fea.model import (
-                        CompiledFrame,
-                        Frame,
-                        Member,
-                        MemberLoad,
-                        NodalLoad,
-                        Node,
-)
+from linkfinger.fea.errors import EquilibriumError, FrameError, FrameInputError, MechanismError, StringIterationError
+from linkfinger.fea.frame_toml import FrameDefinition, load_frame, loads_frame, result_to_dict
+from linkfinger.fea.model import CompiledFrame, Frame, Member, MemberLoad, NodalLoad, Node
 from linkfinger.fea.results import (
                         Conditioning,
                         Displacement,

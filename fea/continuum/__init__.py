@@ -6,13 +6,7 @@ and loads are data with `where` predicates on coordinates. Units: mm, N, MPa.
 
 from .base import ContinuumResult, p2_basis
 from .materials import IsotropicMaterial, von_mises_3d, von_mises_plane_stress
-from .meshing import (
-    Circle,
-    Refinement,
-    load_surface,
-    mesh_polygon,
-    tetrahedralize_surface,
-)
+from .meshing import Circle, Refinement, load_surface, mesh_polygon, tetrahedralize_surface
 from .plane_stress import (
     BearingLoad,
     EdgeClamp,
