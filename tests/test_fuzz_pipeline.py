@@ -232,7 +232,7 @@ def test_pin_hole_wider_than_the_lug_window_still_analyses():
 # that carry only round-off, stations on every bone (or a note saying why a bone has none), the sag
 # of every bone, a Kt at every loaded hole and the VTU fields. The 2D study (what the report runs,
 # with the hole Kt of the gate) runs on every drawn design; the whole report, the 3D study included,
-# on two: parts.height = 14 mm (issue 10) and one drawn design.
+# on two: parts.height = 14 mm (issue 10) and one drawn scaled design.
 
 from hypothesis import assume, example  # noqa: E402
 
@@ -277,9 +277,10 @@ def _documented(key):
 
 
 @st.composite
-def documented_designs(draw):
+def documented_designs(draw, scaled: bool | None = None):
+    """``--set`` texts of a design; ``scaled``: the paper's finger scaled as a whole (None: drawn)."""
     texts = []
-    if draw(st.booleans()):
+    if draw(st.booleans()) if scaled is None else scaled:
         scale = draw(st.floats(0.5, 3.5))
         linkage, parts = sections()["linkage"], sections()["parts"]
         texts += [f"linkage.{k}={_toml(getattr(linkage, k) * scale)}" for k in LINKAGE_LENGTHS + ("stroke",)]
@@ -382,7 +383,7 @@ def test_documented_designs_give_a_consistent_2d_verification_or_a_refusal(texts
 
 @settings(max_examples=1, deadline=None, database=None, derandomize=True,
           suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(texts=documented_designs())
+@given(texts=documented_designs(scaled=True))
 @example(texts=("parts.height=14",))  # issue 10: the 3D support patch found no face on a coarse level
 def test_whole_report_with_the_3d_study(tmp_path_factory, texts):
     from linkfinger.pipeline.report.document import write_report
