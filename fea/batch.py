@@ -12,12 +12,18 @@ whose set changed.
 
 from __future__ import annotations
 
+from dataclasses import fields
+
 import numpy as np
 
 from linkfinger.fea.batch_result import BatchResult, stack_poses  # noqa: F401  (stack_poses re-exported)
 from linkfinger.fea.errors import FrameInputError, MechanismError
-from linkfinger.fea.frame.core import Options, check_options, solve_poses
+from linkfinger.fea.frame.core import Options, Solution, check_options, solve_poses
 from linkfinger.fea.model import Frame
+
+# poses solved at once: the work arrays grow like poses x elements x 36 extended-precision numbers
+# (the 80-element finger: 47 MB per 1024 poses; 100,000 poses at once peaked at 5.6 GB)
+POSE_CHUNK = 1024
 
 
 def _pose_array(name, value, n, width):
@@ -67,7 +73,9 @@ def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = 
         raise FrameInputError(f"nodal_forces has {forces.shape[0]} poses but xy has {P}: they must match")
     _check_lengths(xy, np.concatenate([cf.beam_nodes, cf.axial_nodes]), cf.beam_names + cf.axial_names)
     options = Options(condense_chains, refinement_steps, max_string_iterations, equilibrium_tol, False)
-    s = solve_poses(cf, xy, forces, options, where=lambda p: f"pose {p}: ")
+    s = _joined([solve_poses(cf, xy[start:start + POSE_CHUNK], forces[start:start + POSE_CHUNK], options,
+                             where=lambda p, start=start: f"pose {start + p}: ")
+                 for start in range(0, P, POSE_CHUNK)])
     return BatchResult(
         node_names=cf.node_names, supported=cf.fixed.any(axis=1), beam_names=cf.beam_names,
         axial_names=cf.axial_names, axial_kind=cf.axial_kind, xy=xy, nodal_forces=np.array(forces),
@@ -78,3 +86,18 @@ def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = 
         inactive_rotations=s.inactive_rotations, condensed_chains=s.condensed_chains,
         load_beam=cf.load_beam, load_at=cf.load_at, load_local=s.load_local,
     )
+
+
+def _joined(parts: list[Solution]) -> Solution:
+    """The chunks' solutions as one: pose arrays concatenated. Which chains are condensed depends
+    on which nodes a chunk's poses load, so the count is the fewest any chunk condensed and the
+    rotations no element holds are those of any chunk (each chunk's results are exact either way)."""
+    if len(parts) == 1:
+        return parts[0]
+    joined = {}
+    for field in fields(Solution):
+        values = [getattr(s, field.name) for s in parts]
+        joined[field.name] = np.concatenate(values) if isinstance(values[0], np.ndarray) else values[0]
+    joined["condensed_chains"] = min(s.condensed_chains for s in parts)
+    joined["inactive_rotations"] = list(dict.fromkeys(n for s in parts for n in s.inactive_rotations))
+    return Solution(**joined)

@@ -258,3 +258,34 @@ def test_active_set_limit_and_equilibrium_tolerance_name_the_pose():
         solve_batch(frame, xy, forces, max_string_iterations=1)
     with pytest.raises(EquilibriumError, match=r"^pose \d+: equilibrium residual"):
         solve_batch(frame, xy, forces, equilibrium_tol=1e-300)
+
+
+def test_poses_solved_in_chunks_match_single_solves_and_keep_their_index(monkeypatch):
+    """Many poses are solved a chunk at a time (bounded memory): the results and the pose named in
+    an error are those of the whole batch."""
+    import linkfinger.fea.batch as batch_module
+
+    rng = np.random.default_rng(7)
+    xy, forces = _pinned_arm_poses(rng, 11)
+    whole = solve_batch(_pinned_arm(xy[0], forces[0, 3]), xy, forces)
+    monkeypatch.setattr(batch_module, "POSE_CHUNK", 4)
+    chunked = solve_batch(_pinned_arm(xy[0], forces[0, 3]), xy, forces)
+    assert chunked.poses == 11 and chunked.slack.any() and not chunked.slack.all()  # both string states
+    _assert_matches(chunked, [_pinned_arm(xy[p], forces[p, 3]) for p in range(11)])
+    np.testing.assert_array_equal(chunked.iterations, whole.iterations)
+    # a pose of a later chunk that is a mechanism is named by its index in the batch
+    monkeypatch.setattr(batch_module, "POSE_CHUNK", 2)
+    f = Frame()
+    f.add_node("A", 0, 0, fix=("x", "y"))
+    f.add_node("C", 100, 0, fix=("x", "y"))
+    f.add_node("B", 50, 20)
+    f.add_truss("AB", "A", "B", ROD, STEEL)
+    f.add_truss("CB", "C", "B", ROD, STEEL)
+    rise = np.array([20.0, 10.0, 5.0, 8.0, 0.0])   # collinear at pose 4, the third chunk
+    trusses = np.zeros((rise.size, 3, 2))
+    trusses[:, 1, 0] = 100.0
+    trusses[:, 2] = np.stack([np.full(rise.size, 50.0), rise], 1)
+    loads = np.zeros((rise.size, 3, 3))
+    loads[:, 2] = (1.0, -10.0, 0.0)
+    with pytest.raises(MechanismError, match=r"^pose 4: mechanism: node 'B' is free to move in y"):
+        solve_batch(f, trusses, loads)

@@ -1,20 +1,17 @@
-"""Continuum verification of the finger's frame results, and the hole Kt the gate may use.
+"""Continuum verification of the finger's frame results.
 
 At one pose (default: the frame sweep's worst) every phalanx's loads are taken from the frame
-solution (``continuum_loads``) and applied to a plane-stress P2 model of its CAD side profile
-(``continuum_plane``) and, for the parts asked for, to a P2-tetrahedron model of its exported
-mesh (``continuum_solid``). Compared:
+solution (``loads``) and applied to a plane-stress P2 model of its CAD side profile (``plane``)
+and, for the parts asked for, to a P2-tetrahedron model of its exported mesh (``solid``). Compared:
 
-- von Mises at bone stations away from holes and section changes (``continuum_stations``) against
-  the frame's beam stress there; the 2D values get a GCI from a mesh study (h, h/2, h/4);
+- von Mises at bone stations away from holes and section changes (``stations``) against the
+  frame's beam stress there; the 2D values get a GCI from a mesh study (h, h/2, h/4);
+- each bone's sag (``sag``), free of rigid-body motion;
 - the peak at each hole and Kt = peak / nominal, nominal = the lug net-section stress
   F / ((2 e - d) t) (e: hole centre to the nearest outer edge, d: hole diameter, t: the model's
   thickness); the study classifies each peak (converged, or singular / mesh-dependent).
 
-``hole_kt_factors`` turns the Kt into the gate's hole safety factor: at every pin and loop hole the
-frame's pin force over the real net section (the material the pin bears on: both cheeks of a fork,
-a tongue, a lug) times Kt, and yield over the largest of these. String channels are left out: the
-plane model has to idealise them as z-holes (they run along x), so their Kt is not credible.
+The gate's hole safety factor from these Kt is ``hole_kt``'s.
 """
 
 from __future__ import annotations

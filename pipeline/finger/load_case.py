@@ -56,10 +56,7 @@ class PoseResult:
 
     def to_dict(self) -> dict:
         return {
-            "CD": self.CD,
-            "DG": self.DG,
-            "pip_deg": self.pip_deg,
-            "dip_deg": self.dip_deg,
+            **{key: getattr(self, key) for key in ("CD", "DG", "pip_deg", "dip_deg")},
             "theory": self.theory,
             "max_von_mises_MPa": self.max_von_mises,
             "location": {

@@ -39,7 +39,9 @@ def markdown_tables(data: dict) -> str:
                      f"{_fmt(r['solid_von_mises'])} | {_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | "
                      f"{_fmt(r['solid_gci_pct'], 2)}{_label(r['solid_convergence'])} |")
     lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
-              "value equals the flexure formula's where both faces are parallel."]
+              "value equals the flexure formula's where both faces are parallel; — where the station carries "
+              "only round-off."]
+    lines += [f"- {note}" for note in data.get("notes", [])]
     lines += ["", "| part | bone sag over x (mm) | frame (µm) | 2D (µm) | 2D diff % | 2D GCI % | 3D (µm) | 3D diff % "
               "| 3D GCI % |", "|---|---|---|---|---|---|---|---|---|"]
     for r in data["bone_sag"]:
@@ -48,10 +50,10 @@ def markdown_tables(data: dict) -> str:
                      f"{_fmt(None if r['solid_mm'] is None else 1e3 * r['solid_mm'])} | "
                      f"{_fmt(r['solid_diff_pct'], 3)} | "
                      f"{_fmt(r['solid_gci_pct'], 2)} |")
-    lines += ["", "Sag: the displacement across the bone at mid-bone minus the chord through two points one "
-              "element from the joints, free of rigid-body motion. The 2D plate is full width everywhere, so its "
-              "tongues "
-              "and fork cheeks are stiffer than the real ones the frame and the 3D model see."]
+    lines += ["", "Sag: the displacement across the bone at mid-bone minus the chord through two points an "
+              "eighth of the bone from each joint (outside the pin holes), free of rigid-body motion. The 2D plate "
+              "is full width everywhere, so its tongues and fork cheeks are stiffer than the real ones the frame "
+              "and the 3D model see."]
     lines += ["", "| part | hole | role | force (N) | peak 2D (MPa) | peak 3D (MPa) | nominal 2D (MPa) | Kt | "
               "2D convergence | 2D GCI % | 3D convergence |", "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in data["holes"]:
@@ -146,7 +148,8 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "station's larger fibre stress, since a fibre near the neutral axis carries almost none. The 2D values "
         "get a GCI from three meshes (h = 2, 1, 0.5 mm; changes below 0.1 % are re-meshing noise, bounded by "
         "3x the last change). Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
-        "through the points one element from the joints), which rigid-body motion does not change.",
+        "through the points an eighth of the bone from each joint, outside the pin holes), which rigid-body "
+        "motion does not change.",
         "",
         markdown_tables(data["verification"]["summary"]),
         "",
