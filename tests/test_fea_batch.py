@@ -49,6 +49,17 @@ def _pinned_arm(xy, force):
     return f
 
 
+def _two_bar_truss():
+    """Bars A-B and C-B, A and C pinned 100 mm apart, apex B (moved by the poses)."""
+    f = Frame()
+    f.add_node("A", 0, 0, fix=("x", "y"))
+    f.add_node("C", 100, 0, fix=("x", "y"))
+    f.add_node("B", 50, 20)
+    f.add_truss("AB", "A", "B", ROD, STEEL)
+    f.add_truss("CB", "C", "B", ROD, STEEL)
+    return f
+
+
 def _pinned_arm_poses(rng, count):
     base = np.array([[0.0, 0.0], [40.0, 0.0], [70.0, 30.0], [70.0, 0.0], [70.0, -40.0]])
     xy = base + rng.uniform(-4.0, 4.0, (count, 5, 2))
@@ -111,12 +122,7 @@ def test_symmetric_two_bar_truss_matches_closed_form():
     xy = np.zeros((theta.size, 3, 2))
     xy[:, 1] = (2 * half_span, 0.0)
     xy[:, 2] = np.stack([np.full(theta.size, half_span), half_span * np.tan(theta)], axis=1)
-    f = Frame()
-    f.add_node("A", 0, 0, fix=("x", "y"))
-    f.add_node("C", 100, 0, fix=("x", "y"))
-    f.add_node("B", 50, 20)
-    f.add_truss("AB", "A", "B", ROD, STEEL)
-    f.add_truss("CB", "C", "B", ROD, STEEL)
+    f = _two_bar_truss()
     forces = np.zeros((theta.size, 3, 3))
     forces[:, 2, 1] = -load
     batch = solve_batch(f, xy, forces)
@@ -149,12 +155,7 @@ def test_member_forces_match_single_results():
 
 def test_mechanism_pose_is_reported_by_index():
     """At pose 3 the two bars are collinear (rotated 30 deg, so no stiffness entry is exactly zero)."""
-    f = Frame()
-    f.add_node("A", 0, 0, fix=("x", "y"))
-    f.add_node("C", 100, 0, fix=("x", "y"))
-    f.add_node("B", 50, 20)
-    f.add_truss("AB", "A", "B", ROD, STEEL)
-    f.add_truss("CB", "C", "B", ROD, STEEL)
+    f = _two_bar_truss()
     rise = np.array([20.0, 10.0, 5.0, 0.0, 8.0])
     c, s = math.cos(math.radians(30)), math.sin(math.radians(30))
     local = np.zeros((rise.size, 3, 2))
@@ -275,12 +276,7 @@ def test_poses_solved_in_chunks_match_single_solves_and_keep_their_index(monkeyp
     np.testing.assert_array_equal(chunked.iterations, whole.iterations)
     # a pose of a later chunk that is a mechanism is named by its index in the batch
     monkeypatch.setattr(batch_module, "POSE_CHUNK", 2)
-    f = Frame()
-    f.add_node("A", 0, 0, fix=("x", "y"))
-    f.add_node("C", 100, 0, fix=("x", "y"))
-    f.add_node("B", 50, 20)
-    f.add_truss("AB", "A", "B", ROD, STEEL)
-    f.add_truss("CB", "C", "B", ROD, STEEL)
+    f = _two_bar_truss()
     rise = np.array([20.0, 10.0, 5.0, 8.0, 0.0])   # collinear at pose 4, the third chunk
     trusses = np.zeros((rise.size, 3, 2))
     trusses[:, 1, 0] = 100.0
