@@ -81,18 +81,6 @@ def condense_dof(k: np.ndarray, f: np.ndarray, mask: np.ndarray, dof: int) -> No
     k[mask], f[mask] = km, fm
 
 
-def axial_global_stiffness(k_axial: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> np.ndarray:
-    """Global (n, 6, 6) stiffness of a two-node axial member (truss, string, spring)."""
-    e = np.stack([cos, sin], axis=1)
-    block = k_axial[:, None, None] * e[:, :, None] * e[:, None, :]
-    k = np.zeros((k_axial.shape[0], 6, 6))
-    k[:, 0:2, 0:2] = block
-    k[:, 3:5, 3:5] = block
-    k[:, 0:2, 3:5] = -block
-    k[:, 3:5, 0:2] = -block
-    return k
-
-
 def shape_functions(xi, L, phi):
     """Exact (interdependent) Timoshenko shape functions at xi = x / L.
 

@@ -11,11 +11,8 @@ from __future__ import annotations
 import numpy as np
 
 from linkfinger.fea.frame.core import Options, check_options, solve_poses
-from linkfinger.fea.frame.mechanism import MECHANISM_TOL  # noqa: F401  (re-exported)
 from linkfinger.fea.model import Frame
 from linkfinger.fea.results import Equilibrium, FrameResult
-
-check_solve_options = check_options
 
 
 def solve(frame: Frame, *, condense_chains: bool = True, refinement_steps: int = 2,

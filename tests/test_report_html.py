@@ -17,7 +17,7 @@ import pytest
 from PIL import Image
 
 from linkfinger.pipeline.config.loader import load_config
-from linkfinger.pipeline.report.document import build_sections, parameters_section, provenance, verdict_box
+from linkfinger.pipeline.report.document import build_sections, parameters_section, provenance
 from linkfinger.pipeline.report.html import render_html, verdict_from_sections
 from linkfinger.pipeline.report.model import Section, markdown_table
 from linkfinger.pipeline.verdict import evaluate
@@ -59,7 +59,7 @@ def report(tmp_path_factory):
     config = load_config()
     out = tmp_path_factory.mktemp("report")
     sections, verdict = build_sections(config, out)
-    text = render_html(sections, provenance(config), verdict_box(verdict))
+    text = render_html(sections, provenance(config), verdict.to_dict())
     path = out / "report.html"
     path.write_text(text, encoding="utf-8")
     return {"sections": sections, "verdict": verdict, "html": text, "path": path, "page": Page(text),

@@ -182,7 +182,3 @@ class AxialElements:
         out[..., :2, :2] = out[..., 2:, 2:] = block
         out[..., :2, 2:] = out[..., 2:, :2] = -block
         return out
-
-    def elongation_at(self, poses, ua, ub):
-        """(s, na) elongation from node translations (formed in the precision of ua, ub)."""
-        return ((ub[..., :2] - ua[..., :2]) * self.e[poses]).sum(axis=-1).astype(float)

@@ -136,11 +136,5 @@ def _write_report(config: Config, out: Path, progress: bool) -> dict:
         md += [f"## {section.title}", "", section.markdown, ""]
     write_atomic(out / "report.md", "\n".join(md))
     write_atomic(out / "report.json", json.dumps(json_safe(document), indent=2, allow_nan=False))
-    write_atomic(out / "report.html", render_html(sections, prov, verdict_box(verdict)))
+    write_atomic(out / "report.html", render_html(sections, prov, verdict.to_dict()))
     return document
-
-
-def verdict_box(verdict: Verdict) -> dict:
-    """The verdict as the HTML verdict box takes it."""
-    return {"passed": verdict.passed, "fos": verdict.fos, "min_fos": verdict.min_fos,
-            "print_ready": verdict.print_ready, "reasons": list(verdict.reasons)}

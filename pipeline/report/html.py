@@ -59,7 +59,7 @@ def render_html(sections, provenance: dict, verdict: dict | None = None) -> str:
     """The whole report as one HTML document (str).
 
     ``verdict`` defaults to ``verdict_from_sections(sections)``; keys given (e.g. the dict of
-    ``report.document.verdict_box``: passed, fos, min_fos, print_ready, reasons) override the derived ones.
+    ``Verdict.to_dict()``: passed, fos, min_fos, print_ready, reasons) override the derived ones.
     """
     if not isinstance(provenance, dict):
         raise TypeError(f"provenance: expected a dict, got {type(provenance).__name__}")
