@@ -14,12 +14,18 @@ A sharp corner (no Kt) fails.
 
 :func:`decide` turns what the analyses found into a :class:`Verdict`; :func:`evaluate` runs the
 analyses it is not given. Nothing else compares a FoS with its limit.
+
+:meth:`Verdict.box` is the verdict as everything shows it: the lines `check`, `fea` and `report`
+print (:attr:`Verdict.lines`), the box that opens report.md and report.html, and ``"box"`` in the
+JSON all render that one dict. A design that fails on strength, or passes with less than ``MARGIN``
+times the required FoS, is marginal enough to ask what to change: ``pipeline.advice`` answers it and
+the answer rides on the verdict (:meth:`Verdict.with_advice`).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 from linkfinger.pipeline.cases.catalog import TITLES, active_cases
 from linkfinger.pipeline.cases.gates import case_modes, in_plane_modes, merged_modes, nonlinear_modes
@@ -31,6 +37,11 @@ from linkfinger.pipeline.modes.rows import most_critical_first
 from linkfinger.pipeline.modes.strings import actuator
 from linkfinger.pipeline.parts.readiness import failure_reasons, readiness
 from linkfinger.pipeline.progress import progress_bar
+
+# Below MARGIN x check.min_fos a passing design is marginal: the verdict says what would give it
+# the margin back. 1.1 leaves a tenth of the limit for what the gate does not model (print-to-print
+# scatter of the strength, the parts' tolerances).
+MARGIN = 1.1
 
 
 @dataclass(frozen=True)
@@ -51,6 +62,20 @@ class Verdict:
     print_ready: bool | None  # None: print readiness is not required (check.require_print_ready = false)
     strength_reasons: tuple[str, ...]  # the FoS failure, if any
     print_reasons: tuple[str, ...]  # one per print-readiness or clearance failure
+    hole_kts: dict = field(default_factory=dict)  # part -> hole -> the Kt the gate applied there
+    advice: dict | None = None  # what to change (pipeline.advice), when it was asked for
+
+    @property
+    def strength_passed(self) -> bool:
+        return not self.strength_reasons
+
+    @property
+    def marginal(self) -> bool:
+        """Failing on strength, or passing it with less than MARGIN x the required FoS: worth advice."""
+        return not self.strength_passed or not self.fos >= MARGIN * self.min_fos
+
+    def with_advice(self, advice: dict | None) -> Verdict:
+        return replace(self, advice=advice)
 
     @property
     def passed(self) -> bool:
@@ -66,22 +91,53 @@ class Verdict:
         """The ModeRow with the lowest FoS (None: no mode carries load)."""
         return self.modes[0] if self.modes else None
 
+    def box(self) -> dict:
+        """The verdict box: what stdout, report.md, report.html and the JSON all show.
+
+        {"status": "PASS"|"FAIL", "passed", "fos", "min_fos", "ratio" (fos / min_fos), "marginal",
+        "governing": {"mode", "location", "load_case", "text", "where"} or None, "worst_pose" (with
+        "text"), "poses", "print_ready", "reasons", "change": {"needed", "text", "suggestion",
+        "alternatives"}, "summary"} (``change`` from the advice, when it was computed)."""
+        g = self.governing
+        pose = dict(self.worst_pose)
+        box = {
+            "status": "PASS" if self.passed else "FAIL", "passed": self.passed, "fos": self.fos,
+            "min_fos": self.min_fos, "ratio": self.fos / self.min_fos, "marginal": self.marginal,
+            "governing": None if g is None else {"mode": g.mode, "location": g.location, "load_case": g.load_case,
+                                                 "text": self.governs, "where": self.where},
+            "worst_pose": {**pose, "text": pose_text(pose)}, "poses": self.poses,
+            "print_ready": self.print_ready, "reasons": list(self.reasons), "change": self._change(),
+        }
+        box["summary"] = _summary(box, len(self.print_reasons))
+        return box
+
+    def _change(self) -> dict:
+        none = {"needed": False, "suggestion": None, "alternatives": []}
+        if self.advice is not None:
+            return {"needed": self.marginal, "text": self.advice["text"], "suggestion": self.advice["suggestion"],
+                    "alternatives": list(self.advice["alternatives"])}
+        if self.marginal:
+            return {**none, "needed": True, "text": "`linkfinger check` works out which single parameter change "
+                    "gives the required FoS (not run here)"}
+        margin = f"FoS {_fos_text(self.fos)} is {self.fos / self.min_fos:.2f} x the required {self.min_fos:g}"
+        if self.print_reasons:
+            return {**none, "needed": True, "text": f"{margin}: the strength needs no change; the print-readiness "
+                    "failures above do"}
+        return {**none, "text": f"no change needed: {margin} (at least {MARGIN:g} x: not marginal)"}
+
     @property
     def summary(self) -> str:
         """The verdict in one line, e.g. 'PASS: worst-case FoS 2.66 (required 2; ...) ...'."""
-        pose = self.worst_pose
-        ready = {None: "print readiness not required", True: "all parts print-ready"}.get(
-            self.print_ready, f"{len(self.print_reasons)} print-readiness failure(s)")
-        return (f"{'PASS' if self.passed else 'FAIL'}: worst-case FoS {_fos_text(self.fos)} (required "
-                f"{self.min_fos:g}; {self.governs}) at {pose_text(pose)}, the lowest of {self.poses} poses over "
-                f"the stroke box; {ready}")
+        return self.box()["summary"]
 
     @property
     def lines(self) -> list[str]:
-        """The summary, then one 'FAIL: ...' line per reason (what `check` prints)."""
-        return [self.summary] + [f"FAIL: {reason}" for reason in self.reasons]
+        """What `check`, `fea` and `report` print: the summary, one 'FAIL: ...' line per reason, then
+        what to change."""
+        return box_lines(self.box())
 
     def to_dict(self) -> dict:
+        box = self.box()
         return {"passed": self.passed, "fos": self.fos, "min_fos": self.min_fos, "governs": self.governs,
                 "where": self.where, "worst_pose": dict(self.worst_pose), "poses": self.poses,
                 "frame_fos": self.frame_fos, "hole_fos": self.hole_fos, "corner_fos": self.corner_fos,
@@ -89,8 +145,9 @@ class Verdict:
                 "governing": self.governing.to_dict() if self.governing else None,
                 "modes": [m.to_dict() for m in self.modes], "actuator": dict(self.actuator),
                 "cases": {k: dict(v) for k, v in self.cases.items()},
-                "print_ready": self.print_ready,
-                "reasons": list(self.reasons), "summary": self.summary, "lines": self.lines}
+                "print_ready": self.print_ready, "hole_kts": {p: dict(h) for p, h in self.hole_kts.items()},
+                "reasons": list(self.reasons), "summary": box["summary"], "lines": box_lines(box), "box": box,
+                "advice": self.advice}
 
 
 def pose_text(pose: dict) -> str:
@@ -101,6 +158,24 @@ def pose_text(pose: dict) -> str:
 
 def _fos_text(fos: float) -> str:
     return "inf (no stress)" if math.isinf(fos) else f"{fos:.2f}"
+
+
+def _summary(box: dict, print_failures: int) -> str:
+    ready = {None: "print readiness not required", True: "all parts print-ready"}.get(
+        box["print_ready"], f"{print_failures} print-readiness failure(s)")
+    governs = box["governing"]["text"] if box["governing"] else "no mode carries load"
+    return (f"{box['status']}: worst-case FoS {_fos_text(box['fos'])} (required {box['min_fos']:g}; {governs}) at "
+            f"{box['worst_pose']['text']}, the lowest of {box['poses']} poses over the stroke box; {ready}")
+
+
+def box_lines(box: dict) -> list[str]:
+    """The verdict box as terminal lines: the summary, one 'FAIL: ...' per reason, what to change
+    (and the other verified changes)."""
+    lines = [box["summary"]] + [f"FAIL: {reason}" for reason in box["reasons"]]
+    change = box["change"]
+    lines.append(f"what to change: {change['text']}")
+    lines += [f"  or: {other['text']}" for other in change["alternatives"]]
+    return lines
 
 
 @dataclass(frozen=True)
@@ -137,6 +212,20 @@ def strength_inputs(config, sweep_result, progress=None) -> StrengthInputs:
     return StrengthInputs(hole_kt, corners, gate, others, notes)
 
 
+def gate_modes(config, strength: StrengthInputs) -> list:
+    """Every failure mode of every case of ``check.cases``, most critical first: the pinch sweep's (the
+    lower of linear and large rotations) and each other case's."""
+    cases = active_cases(config)
+    rows = merged_modes(in_plane_modes(config, strength.gate, strength.corners, strength.hole_kt),
+                        strength.case_modes.get("pinch", [])) if "pinch" in cases else []
+    for case in cases:
+        if case != "pinch":
+            rows += strength.case_modes.get(case, [])
+    if not rows:  # every case has a zero load
+        raise AnalysisError("no load case to check: every case of check.cases has a zero load")
+    return most_critical_first(rows)
+
+
 def decide(config, sweep_result, strength: StrengthInputs, ready: dict | None) -> Verdict:
     """The verdict from the beam sweep (its worst pose analysed in full), the corner and hole Kt
     (:func:`strength_inputs`) and the print readiness (None when ``check.require_print_ready`` is false)."""
@@ -146,14 +235,7 @@ def decide(config, sweep_result, strength: StrengthInputs, ready: dict | None) -
     min_fos = config.check.min_fos
     low = gate.lowest
     cases = active_cases(config)
-    rows = merged_modes(in_plane_modes(config, gate, strength.corners, hole_kt), strength.case_modes.get("pinch", [])
-                        ) if "pinch" in cases else []
-    for case in cases:
-        if case != "pinch":
-            rows += strength.case_modes.get(case, [])
-    if not rows:  # every case has a zero load
-        raise AnalysisError("no load case to check: every case of check.cases has a zero load")
-    modes = most_critical_first(rows)
+    modes = gate_modes(config, strength)
     governing = modes[0]
     fos, pose = governing.fos, dict(governing.pose)
     governs = f"{governing.mode} at {governing.location}, {governing.load_case} case"
@@ -187,6 +269,8 @@ def decide(config, sweep_result, strength: StrengthInputs, ready: dict | None) -
         corner_fos=low.fos, corners=tuple(c.to_dict() for c in strength.corners), modes=tuple(modes),
         actuator=actuator(config, gate), cases=by_case,
         print_ready=print_ready, strength_reasons=tuple(reasons), print_reasons=tuple(printing),
+        hole_kts={part: {name: h["kt"] for name, h in entry["holes"].items()}
+                  for part, entry in hole_kt["parts"].items()},
     )
 
 

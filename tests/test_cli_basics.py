@@ -80,7 +80,11 @@ def test_report_writes_markdown_json_and_figures(tmp_path, capsys):
     # the verdict, as check decides it, in the JSON, the Markdown and on stdout
     verdict = doc["verdict"]
     assert verdict["passed"] and verdict["lines"][0].startswith("PASS: worst-case FoS")
-    assert f"**{verdict['summary']}**" in md
+    box = verdict["box"]
+    assert md.splitlines()[2] == f"> **PASS: worst-case FoS {box['fos']:.2f}, required {box['min_fos']:g}** " \
+        f"({box['ratio']:.2f} x the limit)"
+    assert f"> - **What to change:** {box['change']['text']}" in md and box["change"]["text"].startswith("no change")
+    assert verdict["lines"][-1] == f"what to change: {box['change']['text']}"
     out = capsys.readouterr().out.splitlines()
     assert out[0] == f"report written to {tmp_path / 'report.html'} (also report.md and report.json)"
     assert out[1:] == verdict["lines"]

@@ -256,3 +256,11 @@ def lateral_gate(config, sections, factors=None) -> LateralGate:
         span = span / 2.0
     largest = {name: max(poses, key=lambda p: p.forces[name]) for name in poses[0].forces}
     return LateralGate(poses, best, largest)
+
+
+def lateral_at(config, sections, factors, angles) -> LateralGate:
+    """The lateral case at the given poses only, ``angles`` [(theta1, theta2) rad, ...]: the gate a
+    what-if re-evaluation reads at the poses a full :func:`lateral_gate` found critical."""
+    poses = _Lateral(config, sections, factors).many([a for a, _ in angles], [b for _, b in angles])
+    return LateralGate(poses, min(poses, key=lambda p: p.fos),
+                       {name: max(poses, key=lambda p: p.forces[name]) for name in poses[0].forces})

@@ -255,12 +255,15 @@ def _fos(value: float) -> str:
 
 
 def cmd_check(args) -> int:
+    from linkfinger.pipeline.advice import advise
     from linkfinger.pipeline.verdict import evaluate
 
     config = load_config(args.config, args.overrides)
     if args.min_fos is not None:
         config = apply_override(config, "check.min_fos", args.min_fos)
     verdict = evaluate(config, progress=not args.json)
+    if verdict.marginal:  # failing or marginal: what single change would pass (README "What to change")
+        verdict = verdict.with_advice(advise(config, verdict, progress=not args.json))
     if args.json:
         print(json.dumps(json_safe(verdict.to_dict()), indent=2, allow_nan=False))
     else:
@@ -274,7 +277,31 @@ def cmd_check(args) -> int:
         for m in verdict.modes[:CHECK_MODES_SHOWN]:
             print(f"  FoS {m.fos:6.2f}  [{m.load_case}] {m.mode} at {m.location}: {m.demand:.4g} of {m.capacity:.4g} "
                   f"{m.unit}")
+        if verdict.advice is not None:
+            print(_sensitivity_text(verdict.advice))
     return EXIT_OK if verdict.passed else EXIT_CHECK_FAILED
+
+
+def _sensitivity_text(advice: dict) -> str:
+    """The parameters that move the FoS, most effective first: value, dFoS/dp, what it would take."""
+    moving = [e for e in advice["sensitivities"] if e["dfos_dp"]]
+    moving.sort(key=lambda e: -abs(e["dfos_dp"] * (e["value"] or 1.0)))
+    fast = advice.get("fast_gate", {})
+    lines = [f"sensitivity of the FoS (fast gate: {', '.join(fast.get('cases', []))} at their critical poses, "
+             f"the 2D Kt held; {len(moving)} of {len(advice['sensitivities'])} parameters move it; all in --json):"]
+    for e in moving:
+        unit = f" {e['unit']}" if e["unit"] else ""
+        per = f"/{e['unit']}" if e["unit"] else ""
+        estimate, verified = e["estimate"], e.get("verified") or {}
+        if verified.get("verified"):
+            reach = f"FoS {verified['fos_after']:.2f} at {verified['to']:g}{unit} (full gate)"
+        elif estimate:
+            how = "fast gate" if estimate.get("solved") else "linear estimate"
+            reach = f"FoS {advice['target_fos']:g} at {estimate['value']:.4g}{unit} ({how}); {e['status']}"
+        else:
+            reach = e["status"]
+        lines.append(f"  {e['parameter']:<36} {e['value']:>9.4g}{unit:<7} dFoS/dp {e['dfos_dp']:+.3g}{per:<7} {reach}")
+    return "\n".join(lines)
 
 
 def cmd_converge(args) -> int:

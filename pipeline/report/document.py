@@ -12,6 +12,7 @@ from concurrent.futures import ProcessPoolExecutor
 from importlib import metadata
 from pathlib import Path
 
+from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
 from linkfinger.pipeline.continuum.verification import verification
 from linkfinger.pipeline.finger.sweep import run_fea
@@ -26,6 +27,7 @@ from linkfinger.pipeline.report.model import Section, markdown_table
 from linkfinger.pipeline.report.modes import modes_section
 from linkfinger.pipeline.report.part_figures import pictures_section
 from linkfinger.pipeline.report.parts import parts_section
+from linkfinger.pipeline.report.verdict_box import box_markdown
 from linkfinger.pipeline.verdict import Verdict, decide, strength_inputs
 
 SCHEMA_VERSION = 1
@@ -120,6 +122,8 @@ def write_report(config: Config, out: str | Path, progress: bool = True) -> dict
 def _write_report(config: Config, out: Path, progress: bool) -> dict:
     with progress_bar("report sections", 7, quiet=not progress) as tick:
         sections, verdict = build_sections(config, out, tick)
+    if verdict.marginal:  # failing or marginal: say what to change (README "What to change")
+        verdict = verdict.with_advice(advise(config, verdict, progress=progress))
     prov = provenance(config)
     document = {
         "schema_version": SCHEMA_VERSION,
@@ -130,13 +134,11 @@ def _write_report(config: Config, out: Path, progress: bool) -> dict:
     for section in sections:
         for name, png in section.figures.items():
             write_atomic(out / "figures" / name, png)
-    md = ["# linkfinger report", "",
-          f"linkfinger {prov['linkfinger_version']}, parameters {prov['parameters_hash']}, {prov['date']}", "",
-          f"**{verdict.summary}**", ""]
-    md += [f"- {reason}" for reason in verdict.reasons] + ([""] if verdict.reasons else [])
+    md = ["# linkfinger report", "", box_markdown(document["verdict"]["box"]), "",
+          f"linkfinger {prov['linkfinger_version']}, parameters {prov['parameters_hash']}, {prov['date']}", ""]
     for section in sections:
         md += [f"## {section.title}", "", section.markdown, ""]
     write_atomic(out / "report.md", "\n".join(md))
     write_atomic(out / "report.json", json.dumps(json_safe(document), indent=2, allow_nan=False))
-    write_atomic(out / "report.html", render_html(sections, prov, verdict.to_dict()))
+    write_atomic(out / "report.html", render_html(sections, prov, document["verdict"]))
     return document

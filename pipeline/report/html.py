@@ -17,6 +17,7 @@ import re
 from markdown_it import MarkdownIt
 
 from linkfinger.pipeline.report.stylesheet import STYLESHEET
+from linkfinger.pipeline.report.verdict_box import box_html
 
 _IMAGE_TYPES = {b"\x89PNG\r\n\x1a\n": "image/png", b"\xff\xd8\xff": "image/jpeg"}
 _NUMBER = re.compile(r"^[-+−]?(\d[\d,]*\.?\d*|\.\d+)([eE][-+]?\d+)?%?$|^[-+]?inf$")
@@ -59,7 +60,8 @@ def render_html(sections, provenance: dict, verdict: dict | None = None) -> str:
     """The whole report as one HTML document (str).
 
     ``verdict`` defaults to ``verdict_from_sections(sections)``; keys given (e.g. the dict of
-    ``Verdict.to_dict()``: passed, fos, min_fos, print_ready, reasons) override the derived ones.
+    ``Verdict.to_dict()``: passed, fos, min_fos, print_ready, reasons) override the derived ones, and
+    its ``box`` (``Verdict.box()``) adds the governing mode and what to change.
     """
     if not isinstance(provenance, dict):
         raise TypeError(f"provenance: expected a dict, got {type(provenance).__name__}")
@@ -68,6 +70,10 @@ def render_html(sections, provenance: dict, verdict: dict | None = None) -> str:
         if not isinstance(verdict, dict):
             raise TypeError(f"verdict: expected a dict or None, got {type(verdict).__name__}")
         derived.update({k: v for k, v in verdict.items() if k in derived})
+        if verdict.get("box") is not None:  # the box is what every output shows: its numbers win
+            box = verdict["box"]
+            derived.update(box=box, passed=box["passed"], fos=box["fos"], min_fos=box["min_fos"],
+                           print_ready=box["print_ready"], reasons=box["reasons"])
     ids = _section_ids(sections)
     changed = next((s.data.get("changed") for s in sections if s.key == "parameters"), None) or {}
     parts = [
@@ -163,7 +169,8 @@ def _verdict_box(verdict: dict, changed: dict) -> str:
         f'<section class="verdict {_VERDICT_TEXT[passed][1]}" aria-label="verdict">'
         f'<div class="verdict-head">{_badge(passed)}<h2 class="verdict-title">{headline}</h2></div>'
         f'<div class="tiles">{"".join(tiles)}</div>'
-        f'<ul class="checks">{"".join(rows)}</ul>{note}</section>'
+        f'<ul class="checks">{"".join(rows)}</ul>'
+        + (box_html(verdict["box"]) if verdict.get("box") else "") + f"{note}</section>"
     )
 
 
