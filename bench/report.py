@@ -1,15 +1,21 @@
-"""Time `linkfinger report` on the default design: cold runs of the console script, then where
-the time goes, section by section.
+"""Time `linkfinger report` on the default design, cold and warm, with its peak memory; then where the
+time goes, section by section.
 
-Run: python bench/report.py [runs]  (default 3). Target: the cold report in < 10 s.
+Run: python bench/report.py [runs]  (default 2). Targets: cold < 10 s and < 1 GB peak.
 
-1. `linkfinger report --out <tmp>` in a new process each run (interpreter start, imports and
-   every computation included: what a user waits for), min and median of the runs.
+1. `linkfinger report --out <tmp>` in a new process each run (interpreter start, imports and every
+   computation included: what a user waits for):
+   - cold: an empty cache folder (``LINKFINGER_CACHE_DIR``), the first run on a new design;
+   - warm: the same design again, the continuum solutions and the frame convergence study read
+     from the cache;
+   - loads x 1.2: every load of the paper's case 20 % larger (tip, string, rubber loop; the other
+     cases follow the tip), so the continuum models reuse their stored solutions, scaled;
+   - --no-cache: as cold, bypassing the cache.
+   Peak memory is the largest sum of the resident memory of the command and its worker process,
+   sampled every 20 ms from /proc (Linux), or the largest child's ru_maxrss elsewhere.
 2. The same work in this process, each section builder called directly in the order
-   ``pipeline.report.build_sections`` calls them (the FEA first, since the convergence study
-   starts from its worst pose), then the HTML/JSON rendering. This process starts cold (no part,
-   section or pose caches filled), so the rows add up to roughly one cold report minus the
-   interpreter start; the import row is the cost of importing the report's modules.
+   ``pipeline.report.build_sections`` calls them, with an empty cache; the import row is the cost of
+   importing the report's modules.
 """
 from __future__ import annotations
 
@@ -26,31 +32,79 @@ _HERE = Path(__file__).resolve().parent
 sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 
 TARGET_S = 10.0
+TARGET_GB = 1.0
+SCALED_LOADS = ("loads.tip_N=24", "loads.string_N=12", "loads.rubber_N=6")  # the paper's 20 / 10 / 5 N x 1.2
 
 
-def cold_runs(runs: int) -> list[float]:
-    times = []
-    for _ in range(runs):
-        with tempfile.TemporaryDirectory() as out:
-            start = time.perf_counter()
-            result = subprocess.run(["linkfinger", "report", "--out", out], capture_output=True, text=True)
-            times.append(time.perf_counter() - start)
-            if result.returncode not in (0, 1):
-                raise SystemExit(f"linkfinger report failed (exit {result.returncode}): {result.stderr.strip()}")
-    return times
+def _tree_rss(root: int) -> int:
+    """Bytes resident in ``root`` and its descendants (Linux /proc)."""
+    parents, rss = {}, {}
+    for entry in os.listdir("/proc"):
+        if not entry.isdigit():
+            continue
+        try:
+            with open(f"/proc/{entry}/stat") as handle:
+                parents[int(entry)] = int(handle.read().rsplit(")", 1)[1].split()[1])
+            with open(f"/proc/{entry}/statm") as handle:
+                rss[int(entry)] = int(handle.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+        except (OSError, IndexError, ValueError):
+            continue
+    tree, grew = {root}, True
+    while grew:
+        grew = False
+        for pid, parent in parents.items():
+            if parent in tree and pid not in tree:
+                tree.add(pid)
+                grew = True
+    return sum(rss.get(pid, 0) for pid in tree)
+
+
+def run_report(cache_dir: str, extra: tuple[str, ...] = ()) -> tuple[float, float]:
+    """(wall s, peak GB) of one `linkfinger report` in a new process."""
+    env = {**os.environ, "LINKFINGER_CACHE_DIR": cache_dir}
+    env.pop("LINKFINGER_NO_CACHE", None)
+    with tempfile.TemporaryDirectory() as out:
+        command = ["linkfinger", "report", "--out", out, *extra]
+        start = time.perf_counter()
+        process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
+        peak = 0
+        proc = os.path.isdir("/proc")
+        while process.poll() is None:
+            if proc:
+                peak = max(peak, _tree_rss(process.pid))
+            time.sleep(0.02)
+        wall = time.perf_counter() - start
+        stderr = process.stderr.read()
+        if not proc:
+            import resource
+
+            peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+        if process.returncode not in (0, 1):
+            raise SystemExit(f"{' '.join(command)} failed (exit {process.returncode}): {stderr.strip()}")
+    return wall, peak / 1e9
+
+
+def report_runs(runs: int) -> list[tuple[str, float, float]]:
+    rows = []
+    for i in range(1, runs + 1):
+        with tempfile.TemporaryDirectory(prefix="linkfinger-bench-cache-") as cache_dir:
+            rows.append((f"cold {i} (empty cache)", *run_report(cache_dir)))
+            rows.append((f"warm {i} (same design)", *run_report(cache_dir)))
+            sets = tuple(a for item in SCALED_LOADS for a in ("--set", item))
+            rows.append((f"loads x 1.2 {i} (after cold {i})", *run_report(cache_dir, sets)))
+            rows.append((f"--no-cache {i}", *run_report(cache_dir, ("--no-cache",))))
+    return rows
 
 
 def section_breakdown() -> list[tuple[str, float]]:
     rows = []
     start = time.perf_counter()
-    import json
-
     from linkfinger.pipeline.config.loader import load_config
-    from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
+    from linkfinger.pipeline.continuum.verification import verification
     from linkfinger.pipeline.finger.sweep import run_fea
     from linkfinger.pipeline.parts.readiness import readiness
     from linkfinger.pipeline.report import document as report
-    from linkfinger.pipeline.verdict import decide
+    from linkfinger.pipeline.verdict import decide, strength_inputs
 
     rows.append(("import pipeline.report and its sections", time.perf_counter() - start))
     config = load_config()
@@ -66,47 +120,52 @@ def section_breakdown() -> list[tuple[str, float]]:
         detail, sweep = timed("pose sweep (cuts the beam sections)", lambda: run_fea(config))
         pose = (sweep.worst.CD, sweep.worst.DG)
         ready = timed("print readiness (solids, print checks, slicer)", lambda: readiness(config, slice_parts=True))
-        kt = timed("hole Kt at the worst pose (2D models)", lambda: hole_kt_factors(config, pose))
-        verdict = decide(config, sweep, kt, ready)
+        strength = timed("Kt models, gate sweep, the other load cases", lambda: strength_inputs(config, sweep))
+        verdict = decide(config, sweep, strength, ready)
+        plane_only = timed("continuum verification, 2D (worker process)",
+                           lambda: verification(config, pose, solid_parts=()))
+        timed("continuum verification, 3D study (worker process)",
+              lambda: verification(config, pose, solid_parts=("proximal",)))
+        rows[-1] = (rows[-1][0], rows[-1][1] - rows[-2][1])  # the 2D part is repeated in it (cached)
         sections = [
-            timed("parameters_section", lambda: report.parameters_section(config)),
+            timed("failure modes section", lambda: report.modes_section(config, verdict)),
             timed("kinematics_section (table, Figures 8-9)", lambda: report.kinematics_section(config)),
             timed("parts_section (files, tables)", lambda: report.parts_section(config, out, ready)),
             timed("pictures_section (part renderings)", lambda: report.pictures_section(config)),
-            timed("fea_section (tables, figures)", lambda: report.fea_section(config, detail, sweep, kt, verdict)),
-            timed("convergence_section (mesh study at the worst pose)",
-                  lambda: report.convergence_section(config, pose=pose, kt=kt)),
+            timed("fea_section (tables, figures)",
+                  lambda: report.fea_section(config, detail, sweep, strength.hole_kt, verdict)),
+            timed("convergence_section (frame mesh study, tables, figures)",
+                  lambda: report.convergence_section(config, pose=pose, verified=plane_only, kt=strength.hole_kt)),
         ]
-        prov = report.provenance(config)
-        document = {"sections": {s.key: {"passed": s.passed, **s.data} for s in sections}}
-        timed("render report.html", lambda: report.render_html(sections, prov))
-        safe = getattr(report, "json_safe", lambda v: v)
-        timed("serialise report.json", lambda: json.dumps(safe(document), indent=2, default=_jsonable))
+        timed("render report.html", lambda: report.render_html(sections, report.provenance(config), verdict.to_dict()))
     return rows
 
 
-def _jsonable(value):
-    return value.tolist() if hasattr(value, "tolist") else list(value) if isinstance(value, tuple) else str(value)
-
-
-def main(runs: int = 3) -> None:
+def main(runs: int = 2) -> None:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"linkfinger report on the default design; load average {load:.2f} on {os.cpu_count()} cores")
-    times = cold_runs(runs)
-    median = statistics.median(times)
+    rows = report_runs(runs)
     print()
-    print(f"{'measure':<44} {'time s':>8}")
-    print("-" * 53)
-    for i, t in enumerate(times, 1):
-        print(f"{'cold run ' + str(i):<44} {t:8.2f}")
-    print(f"{'min':<44} {min(times):8.2f}")
-    print(f"{'median':<44} {median:8.2f}")
-    print(f"{'target':<44} {'< ' + format(TARGET_S, 'g'):>8}   {'PASS' if median < TARGET_S else 'MISS'} (median)")
+    print(f"{'run':<36} {'time s':>8} {'peak GB':>8}")
+    print("-" * 54)
+    for label, wall, peak in rows:
+        print(f"{label:<36} {wall:8.2f} {peak:8.2f}")
+    cold = [w for label, w, _ in rows if label.startswith("cold")]
+    warm = [w for label, w, _ in rows if label.startswith("warm")]
+    peak = max(p for _, _, p in rows)
+    print(f"{'cold median':<36} {statistics.median(cold):8.2f}   target < {TARGET_S:g} s: "
+          f"{'PASS' if statistics.median(cold) < TARGET_S else 'MISS'}")
+    ratio = statistics.median(warm) / statistics.median(cold)
+    print(f"{'warm median':<36} {statistics.median(warm):8.2f}   warm / cold {ratio:.2f}")
+    verdict = "PASS" if peak < TARGET_GB else "MISS"
+    print(f"{'largest peak':<36} {'':8} {peak:8.2f}   target < {TARGET_GB:g} GB: {verdict}")
 
-    rows = section_breakdown()
+    with tempfile.TemporaryDirectory(prefix="linkfinger-bench-cache-") as cache_dir:
+        os.environ["LINKFINGER_CACHE_DIR"] = cache_dir
+        rows = section_breakdown()
     total = sum(t for _, t in rows)
     print()
-    print(f"{'in-process, in build_sections order':<52} {'time s':>8} {'share':>6}")
+    print(f"{'in-process, in build_sections order, cold':<52} {'time s':>8} {'share':>6}")
     print("-" * 68)
     for label, t in rows:
         print(f"{label:<52} {t:8.2f} {100 * t / total:5.0f}%")
@@ -114,4 +173,4 @@ def main(runs: int = 3) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 3)
+    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2)

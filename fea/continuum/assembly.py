@@ -65,19 +65,18 @@ def assemble_stiffness(basis: CellBasis, D: np.ndarray, thickness: float = 1.0) 
     dx = basis.dx  # (nel, nqp): quadrature weight * |det J|
     gdofs = vector_element_dofs(basis)
     nloc, nel = gdofs.shape
-    rows, cols, vals = [], [], []
+    # each chunk is summed into K as it is made: the element matrices of the whole mesh as one
+    # COO triplet list (3 x 900 entries a P2 tetrahedron) would be most of the model's memory
+    index = np.int32 if n_dofs < 2**31 else np.int64
+    K = sp.csr_matrix((n_dofs, n_dofs))
     for start in range(0, nel, _CHUNK_ELEMENTS):
         sl = slice(start, min(start + _CHUNK_ELEMENTS, nel))
         B = strain_displacement(dphi[:, :, sl])
         DB = np.einsum("st,tjeq->sjeq", D, B)
         Ke = np.einsum("sieq,sjeq,eq->eij", B, DB, dx[sl], optimize=True)
-        g = gdofs[:, sl]
-        rows.append(np.broadcast_to(g.T[:, :, None], Ke.shape).ravel())
-        cols.append(np.broadcast_to(g.T[:, None, :], Ke.shape).ravel())
-        vals.append(Ke.ravel())
-    K = sp.csr_matrix(
-        (np.concatenate(vals) * thickness, (np.concatenate(rows), np.concatenate(cols))),
-        shape=(n_dofs, n_dofs),
-    )
+        g = gdofs[:, sl].astype(index)
+        rows = np.broadcast_to(g.T[:, :, None], Ke.shape).ravel()
+        cols = np.broadcast_to(g.T[:, None, :], Ke.shape).ravel()
+        K = K + sp.csr_matrix((Ke.ravel() * thickness, (rows, cols)), shape=(n_dofs, n_dofs))
     K.eliminate_zeros()
     return K

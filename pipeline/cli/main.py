@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.cases.catalog import CASES, IN_PLANE_TIP_CASES, TITLES, in_plane_config, pose_box, stop_angles
 from linkfinger.pipeline.config.loader import apply_override, default_toml, load_config
 from linkfinger.pipeline.errors import BAD_INPUT, FAILED_ANALYSIS, InputError
@@ -36,6 +38,8 @@ def _common(parser: argparse.ArgumentParser, out: bool = False, json_flag: bool 
         "--set", dest="overrides", metavar="KEY=VALUE", action="append", default=[],
         help="override one parameter, e.g. --set linkage.AB=42 (repeatable)",
     )
+    parser.add_argument("--no-cache", action="store_true",
+                        help="neither read nor write the cache of continuum solutions (see README, Cache)")
     if json_flag:
         parser.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
     if out:
@@ -323,7 +327,17 @@ COMMANDS = {
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
-        return COMMANDS[args.command](args)
+        if not getattr(args, "no_cache", False):
+            return COMMANDS[args.command](args)
+        before = os.environ.get(cache.OFF_ENV)
+        os.environ[cache.OFF_ENV] = "1"  # the environment, so that spawned workers see it too
+        try:
+            return COMMANDS[args.command](args)
+        finally:  # main() may be called again in this process (tests, scripts)
+            if before is None:
+                os.environ.pop(cache.OFF_ENV)
+            else:
+                os.environ[cache.OFF_ENV] = before
     except BAD_INPUT + FAILED_ANALYSIS as exc:
         # a design the analysis cannot carry is refused like bad input: exit 1 means "checked and failed"
         print(f"linkfinger: error: {exc}", file=sys.stderr)

@@ -142,7 +142,7 @@ class FeaOptions:
         True, doc="model the joint stops found on the CAD (hyperextension, full flexion) as unilateral contacts")
     solid_verification: bool = param(
         True, doc="also verify the proximal phalanx with 3D P2 tetrahedra in report/converge "
-                  "(a three-level mesh study, about 35 s)")
+                  "(a three-level mesh study; its solutions are cached)")
 
 
 @dataclass(frozen=True)

@@ -47,6 +47,7 @@ from linkfinger.fea.continuum import (
     mesh_polygon,
     solve_plane_stress,
 )
+from linkfinger.pipeline.continuum import solutions
 from linkfinger.pipeline.errors import AnalysisError
 from linkfinger.pipeline.finger.frame import TIP_PATCH
 from linkfinger.pipeline.finger.sections import PINS_OF
@@ -236,9 +237,11 @@ def part_supports(geometry: PlaneGeometry, design):
 def solve_part(design, geometry: PlaneGeometry, loads, material: IsotropicMaterial, h: float,
                corner_h: float | None = None):
     """Mesh at size h (the fillets as at ``corner_h``, default h) and solve; returns the PlaneStressResult."""
-    mesh = mesh_part(geometry, h, corner_h)
-    return solve_plane_stress(mesh, material, geometry.thickness, part_supports(geometry, design),
-                              part_model_loads(geometry, loads))
+    def solve(unit_loads, unit_material):
+        return solve_plane_stress(mesh_part(geometry, h, corner_h), unit_material, geometry.thickness,
+                                  part_supports(geometry, design), part_model_loads(geometry, unit_loads))
+
+    return solutions.solution("plane", (design, geometry.part, h, corner_h), loads, material, solve)
 
 
 def nominal_stress(hole: HoleGeometry, force: float, thickness: float) -> float:

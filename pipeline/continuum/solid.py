@@ -33,6 +33,7 @@ from linkfinger.fea.continuum import (
     solve_solid,
     tetrahedralize_surface,
 )
+from linkfinger.pipeline.continuum import solutions
 from linkfinger.pipeline.finger.frame import TIP_PATCH
 
 KNOT_RADII = (1.0, 2.5)
@@ -42,8 +43,14 @@ SUPPORT_RADIUS = 1.5
 # circle segments of the meshed surface: the stations' sections do not depend on it (fillets have
 # their own steps), only the hole facets do; 16 keeps the 3D study (h = 4, 2, 1.5 mm) within ~40 s
 SURFACE_SEGMENTS = 16
-RADIUS_EDGE_RATIO = 2.0
-MIN_DIHEDRAL_DEG = 10.0
+# TetGen's quality bounds. The exported surface has edges down to ~1e-3 mm (where fillets meet
+# booleans), and a radius-edge bound of 2 with 10 degree dihedrals refines round each of them:
+# 50k tetrahedra (246k DOF) at any maximum edge of 4 mm or more, and 3.5-6.5 GB to solve. At 5 and
+# no dihedral bound the same part meshes into 12k (67k DOF) at 5 mm and the bone stations of the
+# default design move by 0.1-1 % against the finer-quality study's finest level (P2 elements
+# tolerate the flatter tetrahedra; the hole peaks, classified singular or mesh-dependent, move more)
+RADIUS_EDGE_RATIO = 5.0
+MIN_DIHEDRAL_DEG = 0.0
 
 
 def wall_tolerance(segments: int = SURFACE_SEGMENTS) -> float:
@@ -106,8 +113,12 @@ def solid_support(design, geometry):
     return [PatchClamp(back, SUPPORT_RADIUS, name="support patch")]
 
 
-def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float, mesh=None,
+def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float,
                   segments: int = SURFACE_SEGMENTS):
-    mesh = mesh if mesh is not None else mesh_solid(design, geometry.part, h, segments)
-    return solve_solid(mesh, material, solid_support(design, geometry),
-                       solid_loads(design, geometry, loads, segments))
+    """The part's 3D model at TetGen maximum edge h (mm), solved (or read from the disk cache)."""
+    def solve(unit_loads, unit_material):
+        return solve_solid(mesh_solid(design, geometry.part, h, segments), unit_material,
+                           solid_support(design, geometry), solid_loads(design, geometry, unit_loads, segments))
+
+    return solutions.solution("solid", (design, geometry.part, h, segments, RADIUS_EDGE_RATIO, MIN_DIHEDRAL_DEG),
+                              loads, material, solve)

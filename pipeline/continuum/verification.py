@@ -39,22 +39,21 @@ from linkfinger.pipeline.finger.sweep import worst_pose
 from linkfinger.pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
-# 3D study levels: TetGen maximum edge (mm) at SURFACE_SEGMENTS; Celik's (volume / N)^(1/3) goes
-# 0.905, 0.721, 0.573 mm (ratios 1.255, 1.258) and the levels take ~4, 9 and 24 s. Beyond: 1.2 mm
-# gives 354k DOF in 51 s and agrees with the finest level here to 0.15 % at every station.
-SOLID_LEVELS_H = (4.0, 2.0, 1.5)
+# 3D study levels: TetGen maximum edge (mm) at SURFACE_SEGMENTS and solid.RADIUS_EDGE_RATIO. The
+# default proximal (13,327 mm^3) meshes into 66.8k, 88.2k and 114.3k DOF; Celik's (volume / N)^(1/3)
+# goes 1.037, 0.930, 0.842 mm (ratios 1.115, 1.104): below ~4 mm the surface's small features, not
+# the maximum edge, set the mesh, so finer levels would cost memory faster than they refine. The
+# finest level solves in ~10 s within ~1.1 GB (PARDISO's factor is most of it); its bone stations
+# agree with the 396k-DOF finest level of the former quality bounds (radius-edge 2, 10 degrees) to
+# 0.1-1 %.
+SOLID_LEVELS_H = (5.0, 3.0, 2.5)
 # A bigger part gets the same levels coarsened by one factor, so that its finest level stays near
-# this many DOF (estimated from its volume): the levels above put 201,576 DOF in the default
-# proximal (8,332 mm^3), 81.6 DOF per mm^3 / h^3, and the verification peaks at 3.5 GB resident.
-# Unscaled, linkage.AB = 1000 mm (190,645 mm^3, ~4.6M DOF at 1.5 mm) ran out of the 23 GB of these
-# machines and parts.width = 60 mm took 270 s. Scaled, AB = 1000 mm meshes at 10.6, 5.3 and 4.0 mm
-# into 356k, 373k and 472k DOF (its long surface, not its volume, sets the mesh there) and peaks
-# at 7.1 GB; width = 60 mm at 5.9, 3.0 and 2.2 mm into 125k, 181k and 283k DOF.
-# the 16 mm wide proximal of issue 12 had a finest level of 355k DOF (its square-edged bands round A,
-# 0.05 mm proud of the bone, refine TetGen's mesh there): 5.8 GB peak; bigger parts, the 20 mm wide
-# default of issue 13 among them (finest level 1.64 mm), are coarsened to this budget
-MAX_SOLID_DOFS = 400_000
-SOLID_DOFS_PER_VOLUME = 131.6  # P2 DOF per (part volume / maximum edge^3)
+# this many DOF, estimated from its volume (SOLID_DOFS_PER_VOLUME is the default proximal's finest
+# level: 114,294 DOF x 2.5^3 / 13,327 mm^3). The estimate overstates a big part, whose surface
+# rather than volume sets the mesh: linkage.AB = 1000 mm (280,117 mm^3) meshes at 2.7 times the
+# levels. Unscaled it would not fit in the memory of these machines.
+MAX_SOLID_DOFS = 120_000
+SOLID_DOFS_PER_VOLUME = 134.0  # P2 DOF per (part volume / maximum edge^3)
 SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
 # stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
@@ -62,6 +61,11 @@ SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the mos
 # GCI bound of 3x the last change, rather than as a sign change of a divergent sequence; hole peaks
 # move by 1-3 % per level and stay classified by their trend.
 REMESH_NOISE = 1e-3
+# TetGen's meshes are not nested and, at solid.RADIUS_EDGE_RATIO = 5, less regular than Triangle's:
+# the pre-strength proximal's sag moves by 7e-5 and then 2.8e-3 (relative) between its three
+# levels, and its bone stations by up to 3e-3, with either sign. Changes below this floor count as
+# converged (GCI bound 3x the last change, < 1.5 %)
+SOLID_REMESH_NOISE = 5e-3
 SURFACE_INSET = 1e-3  # mm: stations are probed this far inside the surface
 
 
@@ -94,7 +98,7 @@ def measure_plane(result, geometry, loads, stations, bone=None) -> dict:
     return values
 
 
-def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: bool):
+def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: bool, round_off: float = REMESH_NOISE):
     """run_study over ``levels`` meshes: solve_level(k) -> (result, h), measure(result) -> values;
     returns (StudyResult, the finest result)."""
     finest = {}
@@ -105,7 +109,7 @@ def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: b
         return result.u.size, h, measure(result)
 
     study = run_study(build, levels=levels, refinement_ratio=refinement_ratio, progress=progress,
-                      round_off=REMESH_NOISE)
+                      round_off=round_off)
     return study, finest["result"]
 
 
@@ -159,16 +163,15 @@ def solid_study(config, part: str, loads, stations, levels_h=None, progress: boo
     material = part_material(config)
 
     def solve_level(level: int):
-        mesh = solid.mesh_solid(config.design, part, levels_h[level])
-        result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level], mesh=mesh)
+        result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level])
         volume = float(result.basis.dx.sum())  # quadrature weights x |det J|: the tetrahedra's volume
-        return result, representative_h(volume, mesh.t.shape[1], 3)
+        return result, representative_h(volume, result.mesh.t.shape[1], 3)
 
     def measure(result):
         values, peaks = measure_solid(result, geometry, loads, stations, config.design.parts, bone)
         return {**values, **{f"{part} hole {name} peak 3D": v for name, v in peaks.items()}}
 
-    return _mesh_study(len(levels_h), solve_level, measure, None, progress)
+    return _mesh_study(len(levels_h), solve_level, measure, None, progress, SOLID_REMESH_NOISE)
 
 
 def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> float:

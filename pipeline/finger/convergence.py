@@ -11,6 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from linkfinger.fea.convergence import run_study
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.finger.load_case import analyse_pose
 from linkfinger.pipeline.finger.sections import finger_sections
 from linkfinger.pipeline.modes.strength import printed_walls
@@ -19,7 +20,8 @@ QUANTITIES = {"tip deflection": "mm", "max von Mises": "MPa", "FoS": "-"}
 
 
 def frame_convergence(config, pose: tuple[float, float], levels: int = 4, progress: bool = True):
-    """A fea.convergence StudyResult for the frame at ``pose`` (CD, DG)."""
+    """A fea.convergence StudyResult for the frame at ``pose`` (CD, DG); read from the disk cache when
+    this configuration, pose and number of levels were studied before."""
     bone = config.design.linkage.AB
     base = max(1, max(config.fea.elements_per_bone, config.fea.elements_per_arm) // 2)
 
@@ -31,4 +33,7 @@ def frame_convergence(config, pose: tuple[float, float], levels: int = 4, progre
         n_dof = 3 * len(result.model.frame.nodes)
         return n_dof, bone / n, {"tip deflection": tip, "max von Mises": result.max_von_mises, "FoS": result.fos}
 
-    return run_study(build, levels=levels, refinement_ratio=2.0, units=QUANTITIES, progress=progress)
+    # a pure function of the configuration: the disk cache (pipeline.cache) answers a repeated report
+    return cache.cached("frame-convergence", repr((config, tuple(pose), levels)),
+                        lambda: run_study(build, levels=levels, refinement_ratio=2.0, units=QUANTITIES,
+                                          progress=progress))
