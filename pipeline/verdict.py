@@ -68,13 +68,16 @@ class Verdict:
 
     @property
     def summary(self) -> str:
-        """The verdict in one line, e.g. 'PASS: worst-case FoS 2.66 (required 2; ...) ...'."""
+        """The verdict in one line, e.g. 'PASS: worst-case FoS 2.66 (required 2) at ...; governing: ...'.
+
+        The governing mode and place come after the pose, not in brackets: they have brackets of
+        their own ("member stress (lateral)")."""
         pose = self.worst_pose
         ready = {None: "print readiness not required", True: "all parts print-ready"}.get(
             self.print_ready, f"{len(self.print_reasons)} print-readiness failure(s)")
         return (f"{'PASS' if self.passed else 'FAIL'}: worst-case FoS {_fos_text(self.fos)} (required "
-                f"{self.min_fos:g}; {self.governs}) at {pose_text(pose)}, the lowest of {self.poses} poses over "
-                f"the stroke box; {ready}")
+                f"{self.min_fos:g}) at {pose_text(pose)}, the lowest of {self.poses} poses over the stroke box; "
+                f"governing: {self.governs}; {ready}")
 
     @property
     def lines(self) -> list[str]:
@@ -158,15 +161,15 @@ def decide(config, sweep_result, strength: StrengthInputs, ready: dict | None) -
     fos, pose = governing.fos, dict(governing.pose)
     governs = f"{governing.mode} at {governing.location}, {governing.load_case} case"
     where = (f"{governing.mode}: {governing.demand:.4g} {governing.unit} against {governing.capacity:.4g} "
-             f"{governing.unit} at {governing.location} ({governing.load_case} case)")
+             f"{governing.unit} at {governing.location}, {governing.load_case} case")
     if not config.fea.hole_kt:
         governs += "; fea.hole_kt = false"
     reasons = []
     if not fos >= min_fos:  # NaN fails too
-        reasons.append(f"FoS {_fos_text(fos)} < check.min_fos {min_fos:g}: {where} at {pose_text(pose)}")
+        reasons.append(f"FoS {_fos_text(fos)} < check.min_fos {min_fos:g}: {where}, at {pose_text(pose)}")
     # every other mode below the limit, one line each, so a designer sees all that must change
-    reasons += [f"{m.mode} at {m.location} ({m.load_case} case): FoS {_fos_text(m.fos)} < check.min_fos "
-                f"{min_fos:g} ({m.demand:.4g} {m.unit} against {m.capacity:.4g} {m.unit} at {pose_text(m.pose)})"
+    reasons += [f"{m.mode} at {m.location}, {m.load_case} case: FoS {_fos_text(m.fos)} < check.min_fos "
+                f"{min_fos:g}: {m.demand:.4g} {m.unit} against {m.capacity:.4g} {m.unit} at {pose_text(m.pose)}"
                 for m in modes[1:] if not m.fos >= min_fos]
     reasons += [f"{c.name}: {c.note}; set parts.corner_fillet_radius > 0" for c in strength.corners if c.kt is None]
     print_ready, printing = None, []

@@ -261,3 +261,66 @@ def test_the_report_opens_with_the_failure_mode_table(report):
         assert _escaped(m["location"]) in report["html"]
     html = report["html"]
     assert html.index(">Failure modes<") < html.index(f">{_escaped(report['sections'][1].title)}<")
+
+
+# Added to the test's own copy of the page only (the report has no script): after layout, every
+# element whose box reaches past the window's right edge (or left of 0), with the right edge of the
+# nearest ancestor that clips or scrolls it, and every table box that scrolls sideways.
+_MEASURE = """<script>
+window.addEventListener("load", () => {
+  const W = document.documentElement.clientWidth, wide = [], scrolling = [];
+  for (const el of document.body.querySelectorAll("*")) {
+    const r = el.getBoundingClientRect();
+    if ((r.width === 0 && r.height === 0) || (r.right <= W + 0.5 && r.left >= -0.5)) continue;
+    let box = null;
+    for (let p = el.parentElement; p && p !== document.body; p = p.parentElement) {
+      if (getComputedStyle(p).overflowX !== "visible") { box = p.getBoundingClientRect().right; break; }
+    }
+    wide.push({tag: el.tagName, cls: String(el.className), right: r.right, box: box,
+               text: (el.textContent || "").trim().slice(0, 40)});
+  }
+  for (const el of document.querySelectorAll(".table-wrap")) {
+    if (el.scrollWidth > el.clientWidth + 1) scrolling.push((el.textContent || "").trim().slice(0, 60));
+  }
+  const pre = document.createElement("pre");
+  pre.id = "overflow-report";
+  pre.textContent = JSON.stringify({width: W, scrollWidth: document.documentElement.scrollWidth,
+                                    wide: wide, scrolling: scrolling});
+  document.body.appendChild(pre);
+});
+</script>"""
+
+
+def _overflow(page_text: str, width: int, tmp_path: Path, name: str) -> dict:
+    import html
+    import json
+
+    page = tmp_path / f"{name}.html"
+    page.write_text(page_text.replace("</body>", _MEASURE + "</body>"), encoding="utf-8")
+    run = _chromium([f"--window-size={width},900", "--dump-dom"], page, tmp_path / f"profile-{name}")
+    found = re.search(r'<pre id="overflow-report">(.*?)</pre>', run.stdout, re.S)
+    assert found, run.stderr[-2000:]
+    return json.loads(html.unescape(found.group(1)))
+
+
+@pytest.mark.skipif(CHROMIUM is None, reason="chromium is not on PATH (Debian package 'chromium')")
+def test_no_element_is_wider_than_the_page(report, tmp_path):
+    """At 1200 and 800 px (the stylesheet narrows its padding below 900) nothing reaches past the
+    window and no table scrolls sideways: every table fits. At 600 px the page still does not scroll
+    sideways: a table too wide for it scrolls inside its own box, and that box fits."""
+    control = _overflow('<!DOCTYPE html><html><body><div style="width:3000px">wide</div>'
+                        '<div class="table-wrap" style="overflow-x:auto"><table><tr><td style="min-width:2000px">'
+                        "x</td></tr></table></div></body></html>", 1200, tmp_path, "control")
+    assert control["scrollWidth"] > control["width"] and any(w["tag"] == "DIV" for w in control["wide"])
+    assert control["scrolling"]  # the detector sees both kinds
+
+    for width in (1200, 800):
+        fits = _overflow(report["html"], width, tmp_path, f"w{width}")
+        assert fits["scrollWidth"] <= fits["width"], (width, fits["scrollWidth"])
+        assert fits["wide"] == [], (width, fits["wide"][:5])
+        assert fits["scrolling"] == [], (width, fits["scrolling"])
+
+    narrow = _overflow(report["html"], 600, tmp_path, "w600")
+    assert narrow["scrollWidth"] <= narrow["width"], narrow["scrollWidth"]
+    loose = [w for w in narrow["wide"] if w["box"] is None or w["box"] > narrow["width"] + 0.5]
+    assert loose == [], loose[:5]

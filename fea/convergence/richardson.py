@@ -41,7 +41,7 @@ class Convergence(StrEnum):
 
 
 _LABELS = {
-    Convergence.CONVERGED: "converged (noise floor)",
+    Convergence.CONVERGED: "converged, at the noise floor",
     Convergence.MONOTONE: "monotone",
     Convergence.OSCILLATORY: "oscillatory",
     Convergence.DIVERGENT: "singular / mesh-dependent",

@@ -9,8 +9,8 @@ LOAD_CASE = "pinch"  # the paper's case: the tip force at K (the only load case 
 
 _ARMS = {"AC": "string-anchor lug at C", "BD": "string-anchor lug at D", "HG": "string-anchor lug at G",
          "AE": "rubber-loop post at E", "BF": "rubber-loop post at F", "HI": "rubber-loop post at I"}
-_BONES = {"AB": "proximal bone (A-B)", "BH": "intermediate bone (B-H)", "HJ": "distal bone (H-J)",
-          "JK": "fingertip pad (J-K)"}
+_BONES = {"AB": "proximal bone A-B", "BH": "intermediate bone B-H", "HJ": "distal bone H-J",
+          "JK": "fingertip pad J-K"}
 _JOINTS = {"A": "MCP pin A", "B": "PIP pin B", "H": "DIP pin H"}
 _STRINGS = {"CD": "proximal flexor string C-D", "DG": "distal flexor string D-G"}
 _LOOPS = {"E": "rubber-loop hole at E", "F": "rubber-loop hole at F", "I": "rubber-loop hole at I"}

@@ -15,25 +15,29 @@ def _fmt(value, digits: int = 4) -> str:
     return "—" if value is None else f"{value:.{digits}g}"
 
 
-def _label(convergence) -> str:
-    return "" if convergence is None else f" ({convergence})"
-
-
 def markdown_tables(data: dict) -> str:
-    """Station and hole tables (Markdown) for the report."""
+    """Station and hole tables (Markdown) for the report.
+
+    The stations get two tables, 2D and 3D, each with its convergence in a column of its own: in one
+    table of 13 columns the page had to scroll sideways."""
     lines = ["| part | station | x (mm) | fibre | face slope | frame, flexure (MPa) | frame, tapered (MPa) "
-             "| 2D (MPa) | 2D diff % | 2D GCI % | 3D (MPa) | 3D diff % | 3D GCI % |",
-             "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-
-    def lag(row):  # a 3D value within shear-lag distance of a fork or tongue is not beam theory's
-        return " (shear lag)" if row["solid_von_mises"] is not None and not row["solid_comparable"] else ""
-
+             "| 2D (MPa) | 2D diff % | 2D GCI % | 2D convergence |",
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in data["stations"]:
         lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | {r['face_slope']:.3f} | "
                      f"{r['frame_von_mises']:.4g} | {r['frame_tapered_von_mises']:.4g} | {r['plane_von_mises']:.4g} | "
-                     f"{_fmt(r['plane_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} ({r['convergence']}) | "
-                     f"{_fmt(r['solid_von_mises'])} | {_fmt(r['solid_diff_pct_of_scale'], 3)}{lag(r)} | "
-                     f"{_fmt(r['solid_gci_pct'], 2)}{_label(r['solid_convergence'])} |")
+                     f"{_fmt(r['plane_diff_pct_of_scale'], 3)} | {_fmt(r['gci_pct'], 2)} | {r['convergence']} |")
+    solid = [r for r in data["stations"] if r["solid_von_mises"] is not None]
+    if solid:
+        lines += ["", "| part | station | x (mm) | fibre | frame, tapered (MPa) | 3D (MPa) | 3D diff % | 3D GCI % "
+                  "| 3D convergence | note |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in solid:
+            # a 3D value within shear-lag distance of a fork or tongue is not beam theory's
+            note = "shear lag" if not r["solid_comparable"] else ""
+            lines.append(f"| {r['part']} | {r['station']} | {r['x_mm']:.2f} | {r['fibre']} | "
+                         f"{r['frame_tapered_von_mises']:.4g} | {_fmt(r['solid_von_mises'])} | "
+                         f"{_fmt(r['solid_diff_pct_of_scale'], 3)} | {_fmt(r['solid_gci_pct'], 2)} | "
+                         f"{r['solid_convergence'] or '—'} | {note} |")
     lines += ["", "Differences are percentages of the station's larger fibre stress (frame, tapered); the tapered "
               "value equals the flexure formula's where both faces are parallel; — where the station carries "
               "only round-off."]
@@ -140,12 +144,12 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "### Continuum verification",
         "",
         "The loads each phalanx carries in the frame solution, applied to a plane-stress P2 model of its CAD "
-        "side profile (16 mm thick; pin and string loads as cosine bearing pressure on the hole half-surface) "
-        + (f"and to a P2-tetrahedron model of the exported STL ({', '.join(data['verification']['solid_parts'])}; "
+        "side profile (16 mm thick; pin and string loads as cosine bearing pressure on the hole half-surface)"
+        + (f" and to a P2-tetrahedron model of the exported STL ({', '.join(data['verification']['solid_parts'])}; "
            "its station values are the stress averaged across the fibre's flat width). "
-           if data["verification"]["solid_parts"] else "(the 3D model is off: fea.solid_verification = false). ")
+           if data["verification"]["solid_parts"] else "; the 3D model is off (fea.solid_verification = false). ")
         + "Von Mises at bone stations compared with the frame's beam stress there. A station is at least one "
-        "bone depth from every load introduction (end disturbances decay like exp(-4.2 x / depth)) and, to count "
+        "bone depth from every load introduction, since end disturbances decay like exp(-4.2 x / depth), and, to count "
         "for the 3D model, 0.75 widths from a fork slot or tongue (shear lag across the width); its label is its "
         "position along the bone. Where a face is inclined (the distal's palmar edge) the frame's N, V, M are "
         "also given with the exact wedge stresses (tapered-beam column): the flexure formula misses a term of "
@@ -158,8 +162,9 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "",
         markdown_tables(data["verification"]["summary"]),
         "",
-        f"**Safety factor the gate uses: {kt['fos']:.2f}** ({kt['uses']}). The frame gives {kt['frame_fos']:.2f}; "
-        f"the frame's pin force over the net section times the Kt measured here gives {kt['hole_fos']:.2f} "
+        f"**Safety factor the gate uses: {kt['fos']:.2f}**, from the {kt['uses']}. "
+        f"The frame gives {kt['frame_fos']:.2f}; the frame's pin force over the net section times the Kt "
+        f"measured here gives {kt['hole_fos']:.2f} "
         f"(governing: {kt['governing_hole']}). VTU fields for ParaView are in `fields/`.",
     ])
     return Section("convergence", "Convergence and verification", md, json_data(data), figures(data))

@@ -20,7 +20,7 @@ def load_case_text(config) -> str:
         f"E = {loads.resolved_string_modulus:g} MPa; "
         f"rubber loops E-F and F-I preload {loads.rubber_N:g} N, k = {loads.rubber_stiffness:g} N/mm; "
         f"MCP (A) clamped, pins at PIP (B) and DIP (H). Material {material.name}: E = {material.E:g} MPa, "
-        f"allowable {material.yield_strength:g} MPa ({member_allowable(config)[1]}); {config.fea.theory} beams."
+        f"allowable {material.yield_strength:g} MPa: {member_allowable(config)[1]}; {config.fea.theory} beams."
     )
 
 
@@ -168,9 +168,11 @@ def fea_section(config, detail, result_sweep, kt: dict, verdict) -> Section:
         "fea_sweep.png": figure_png(sweep_figure(result_sweep, config.check.min_fos)),
     }
     data.update(gate_fos=verdict.fos, fos_uses=verdict.governs, hole_fos=verdict.hole_fos)
-    md += (f"\n\n**Safety factor the gate uses: {verdict.fos:.2f}** ({verdict.governs}; beam stress alone "
-           f"{verdict.frame_fos:.2f}, with the corner Kt {verdict.corner_fos:.2f}; the pin holes measured in the "
-           f"continuum verification give {verdict.hole_fos:.2f} at {kt['governing_hole']}).")
+    # governs names places like "the intermediate bone B-H" and modes like "member stress (lateral)":
+    # it is said after a colon, not inside brackets of its own
+    md += (f"\n\n**Safety factor the gate uses: {verdict.fos:.2f}**, from {verdict.governs}. Beam stress alone "
+           f"gives {verdict.frame_fos:.2f}, with the corner Kt {verdict.corner_fos:.2f}; the pin holes measured in "
+           f"the continuum verification give {verdict.hole_fos:.2f} at {kt['governing_hole']}.")
     md += "\n\n" + corner_table(verdict.corners)
     strength_ok = not verdict.strength_reasons
     return Section("fea", "Frame FEA of the load case", md, data, figures, strength_ok,

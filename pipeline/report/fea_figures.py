@@ -9,8 +9,9 @@ from matplotlib.colors import Normalize
 from matplotlib.figure import Figure
 
 
-def _scale_factor(result, target_fraction: float = 0.08) -> float:
-    """A round magnification (1, 2 or 5 x 10^k) making the largest displacement ~8 % of the finger."""
+def _scale_factor(result, target_fraction: float = 0.10) -> float:
+    """A round magnification (1, 2 or 5 x 10^k) drawing the largest displacement as ~10 % of the finger
+    (rounded down, so never more): enough to see the shape change, little enough to keep the shape."""
     pts = np.array(list(result.model.pose.points.values()))
     size = float(np.ptp(pts, axis=0).max())
     if result.max_displacement <= 0:
@@ -21,7 +22,9 @@ def _scale_factor(result, target_fraction: float = 0.08) -> float:
 
 
 def deformed_figure(result, yield_strength: float) -> Figure:
-    """The finger before and after loading (displacements magnified), members coloured by von Mises."""
+    """The finger before and after loading (displacements magnified), members coloured by von Mises.
+
+    Every label is in the legend below the axes, so none can cover a member."""
     frame = result.model.frame
     disp = result.displacements
     scale = _scale_factor(result)
@@ -35,7 +38,7 @@ def deformed_figure(result, yield_strength: float) -> Figure:
         deformed.append([p0 + scale * d0, p1 + scale * d1])
         values.append(stress.get(name, np.nan))
     values = np.array(values)
-    fig = Figure(figsize=(9, 6.5), layout="constrained")
+    fig = Figure(figsize=(9, 7), layout="constrained")
     ax = fig.subplots()
     ax.add_collection(LineCollection(segments, colors="0.8", linewidths=1.5, linestyles="--",
                                      label="unloaded"))
@@ -50,23 +53,27 @@ def deformed_figure(result, yield_strength: float) -> Figure:
     cbar = fig.colorbar(lines, ax=ax, shrink=0.8)
     cbar.set_label("max von Mises stress in member (MPa)")
     worst = result.worst
-    a = frame.nodes[frame.members[worst.element].start]
-    ax.annotate(f"max {worst.max_von_mises:.1f} MPa\nFoS {result.fos:.2f} (allowable {yield_strength:g} MPa)",
-                xy=(a.x, a.y), xytext=(20, -40), textcoords="offset points",
-                arrowprops=dict(arrowstyle="->"), fontsize=9)
+    ends = np.array(deformed[list(frame.members).index(worst.element)])
+    length = float(np.linalg.norm(ends[1] - ends[0]))
+    at = ends[0] + (ends[1] - ends[0]) * (min(worst.station / length, 1.0) if length > 0 else 0.0)
+    # a ring, not a label: it marks the place without hiding the member under it
+    ax.plot(*at, "o", ms=16, mfc="none", mec="black", mew=2,
+            label=f"max {worst.max_von_mises:.1f} MPa in {worst.element}: FoS {result.fos:.2f} "
+                  f"against the allowable {yield_strength:g} MPa")
     k = np.array(result.model.pose.points["K"])
     f = result.model.tip_force
     if np.linalg.norm(f) > 0:
         arrow = 15.0 * f / np.linalg.norm(f)
         ax.annotate("", xy=k, xytext=k - arrow, arrowprops=dict(arrowstyle="->", color="tab:orange", lw=2))
-        ax.text(*(k - arrow), f"{np.linalg.norm(f):g} N", color="tab:orange", fontsize=9)
+        ax.update_datalim([k - arrow, k])  # annotations do not count for autoscaling: keep the arrow inside
+        ax.plot([], [], color="tab:orange", lw=2, label=f"tip force {np.linalg.norm(f):g} N at K")
     ax.autoscale_view()
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm), towards the palm")
-    ax.set_title(f"Deformed finger at PIP {result.pip_deg:.1f}°, DIP {result.dip_deg:.1f}° "
-                 f"(displacements × {scale:g}; max {result.max_displacement:.3f} mm)")
-    ax.legend(loc="lower left", fontsize=8)
+    ax.set_title(f"Deformed finger at PIP {result.pip_deg:.1f}°, DIP {result.dip_deg:.1f}°: "
+                 f"displacements × {scale:g} (max {result.max_displacement:.3f} mm)")
+    ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.1), ncol=2, frameon=False)
     ax.grid(alpha=0.3)
     return fig
 
@@ -89,7 +96,8 @@ def sweep_figure(sweep, min_fos: float) -> Figure:
         ax.contour(pip, dip, finite, levels=[min_fos], colors="tab:red", linewidths=2)
         ax.plot([], [], color="tab:red", lw=2, label=f"FoS = {min_fos:g} (required)")
     worst = sweep.worst
-    ax.plot([worst.pip_deg], [worst.dip_deg], "X", ms=14, color="tab:red", mec="white",
+    # the worst pose is often a corner of the box: unclipped, the marker shows whole there
+    ax.plot([worst.pip_deg], [worst.dip_deg], "X", ms=14, color="tab:red", mec="white", clip_on=False, zorder=5,
             label=f"worst: FoS {worst.fos:.2f} at CD {worst.CD:.2f}, DG {worst.DG:.2f} mm")
     ax.plot(pip.diagonal(), dip.diagonal(), ":", color="white", lw=1.5, label="strings pulled together (CD = DG)")
     ax.set_xlabel("PIP joint angle (deg; 180 = straight)")

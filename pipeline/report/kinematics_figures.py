@@ -32,7 +32,11 @@ def coordinates_figure(linkage, n: int = 61, n_curves: int = 5) -> Figure:
             ax.set_xlabel("DG (mm)")
             ax.set_ylabel(f"{'xy'[axis_index]} of {point} (mm)")
             ax.set_title(f"({next(labels)}) {'XY'[axis_index]} coordinate of point {point}")
-    axes[2].legend(fontsize=8)
+    # one legend for panels (c)-(f), which share the colours, outside them all: inside any panel it
+    # covers a curve
+    handles, names = axes[2].get_legend_handles_labels()
+    fig.legend(handles, names, loc="outside lower center", ncol=n_curves, fontsize=9,
+               title="curves in (c)-(f): one per proximal string length", title_fontsize=9)
     for ax in axes:
         ax.grid(alpha=0.3)
     fig.suptitle("Coordinates of D, G and K against the string lengths (cf. Figure 8)")

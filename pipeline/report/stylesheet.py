@@ -60,11 +60,11 @@ code { font-family: ui-monospace, "SFMono-Regular", Menlo, Consolas, monospace; 
 .table-wrap.long { max-height: 30rem; overflow-y: auto; }
 table { border-collapse: collapse; width: 100%; font-size: .86rem; font-variant-numeric: tabular-nums; }
 th { position: sticky; top: 0; background: #24292f; color: #fff; text-align: left; font-weight: 600;
-  padding: .45rem .7rem; white-space: nowrap; }
+  padding: .45rem .7rem; vertical-align: bottom; }
 td { padding: .32rem .7rem; border-top: 1px solid #eaeef2; }
 tbody tr:nth-child(even) { background: var(--zebra); }
 tbody tr:hover { background: #e7f0fb; }
-td.num, th.num { text-align: right; white-space: nowrap; }
+td.num, th.num { text-align: right; } td.num { white-space: nowrap; }
 .table-wrap.narrow { max-width: 44rem; }
 td.good { color: var(--pass); font-weight: 600; } td.bad { color: #fff; background: var(--fail); font-weight: 700; }
 tr.changed, tbody tr.changed:nth-child(even) { background: var(--changed);
@@ -78,6 +78,9 @@ img.inline { max-height: 1.2em; vertical-align: middle; }
 .missing-figure { color: var(--fail); font-style: italic; }
 footer { margin-top: 2.5rem; padding-top: .8rem; border-top: 1px solid var(--line); font-size: .8rem;
   color: var(--muted); }
+@media (max-width: 900px) {
+  .page { padding: 0 .8rem 1.5rem; } th { padding: .4rem .45rem; } td { padding: .3rem .45rem; }
+}
 @media print {
   body { background: #fff; } .page { box-shadow: none; max-width: none; }
   .table-wrap.long { max-height: none; overflow: visible; } th { position: static; }
