@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.cases.catalog import TITLES, active_cases
 from linkfinger.pipeline.cases.gates import case_modes, in_plane_modes, merged_modes, nonlinear_modes
 from linkfinger.pipeline.continuum.corner_kt import corner_factors, corner_kts, merged_corners
@@ -200,11 +201,13 @@ def evaluate(config, progress: bool = False, sweep_result=None, ready: dict | No
     when it is required."""
     with progress_bar("verdict: pose sweeps", 2 * SWEEP_STEPS, quiet=not progress) as tick:
         if sweep_result is None:
-            _, sweep_result = run_fea(config, None, None, tick)
+            # pure functions of the configuration: an unchanged design is read from the disk cache
+            _, sweep_result = cache.cached("pose-sweep", repr(config), lambda: run_fea(config, None, None, tick))
         elif sweep_result.shape != (config.fea.sweep_grid,) * 2:
             raise ValueError(f"sweep_result has a {sweep_result.shape} grid, the verdict's sweep "
                              f"{config.fea.sweep_grid} per axis")  # a caller's bug
-        strength = strength_inputs(config, sweep_result, tick)
+        strength = cache.cached("strength", repr(config), lambda: strength_inputs(config, sweep_result, tick))
     if ready is None and config.check.require_print_ready:
-        ready = readiness(config, progress=progress)
+        ready = cache.cached("readiness", repr((config.design, config.printer, config.material)),
+                             lambda: readiness(config, progress=progress))
     return decide(config, sweep_result, strength, ready)

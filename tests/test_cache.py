@@ -187,3 +187,23 @@ def test_a_finger_with_every_load_scaled_reuses_every_plane_model(own_cache):
         ring = hole.radius + plane.PEAK_RING
         peak = result.peak_von_mises(hole.center, ring).value
         assert peak == pytest.approx(1.2 * first[part][2].peak_von_mises(hole.center, ring).value, rel=1e-8), part
+
+
+def test_the_gate_on_an_unchanged_design_is_read_back_whole(own_cache, monkeypatch):
+    """evaluate() again on the same configuration in a new process (the in-memory caches emptied)
+    reads the sweep, the strength inputs and the print readiness from the disk: the same verdict,
+    no analysis run (each is made to fail if called)."""
+    from linkfinger.pipeline import verdict as gate
+
+    config = load_config(overrides=['check.cases=["pinch"]', "fea.sweep_grid=5"])
+    first = gate.evaluate(config).to_dict()
+
+    def must_not_run(*args, **kwargs):
+        raise AssertionError("an analysis ran although its result is cached")
+
+    for name in ("run_fea", "strength_inputs", "readiness"):
+        monkeypatch.setattr(gate, name, must_not_run)
+    assert gate.evaluate(config).to_dict() == first
+    other = load_config(overrides=['check.cases=["pinch"]', "fea.sweep_grid=6"])
+    with pytest.raises(AssertionError, match="cached"):
+        gate.evaluate(other)

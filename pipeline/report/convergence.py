@@ -123,10 +123,12 @@ def fields(data) -> dict[str, bytes]:
     return dict(data.get("verification", {}).get("fields", {}))
 
 
-def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=None) -> Section:
-    """``verified``/``kt``: the verification and hole-Kt data if computed already (else computed here)."""
+def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=None, frame=None) -> Section:
+    """``verified``/``kt``/``frame``: the verification, the hole-Kt data and the frame study (of
+    ``levels``) if computed already (else computed here)."""
     pose = tuple(pose) if pose else worst_pose(config)
-    data = converge_data(config, levels, pose, progress=False, continuum=False)
+    data = ({"pose": {"CD": pose[0], "DG": pose[1]}, "frame": frame} if frame is not None
+            else converge_data(config, levels, pose, progress=False, continuum=False))
     data["verification"] = verified if verified is not None else verification(config, pose)
     data["hole_kt"] = kt if kt is not None else hole_kt_factors(config, pose)
     kt = data["hole_kt"]
@@ -144,7 +146,8 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "### Continuum verification",
         "",
         "The loads each phalanx carries in the frame solution, applied to a plane-stress P2 model of its CAD "
-        "side profile (16 mm thick; pin and string loads as cosine bearing pressure on the hole half-surface)"
+        f"side profile ({config.design.parts.width:g} mm thick, the part's width; pin and string loads as cosine "
+        "bearing pressure on the hole half-surface)"
         + (f" and to a P2-tetrahedron model of the exported STL ({', '.join(data['verification']['solid_parts'])}; "
            "its station values are the stress averaged across the fibre's flat width). "
            if data["verification"]["solid_parts"] else "; the 3D model is off (fea.solid_verification = false). ")
@@ -156,7 +159,8 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "order tan(α)·V·d/M there. Differences are relative to that value and also given as a percentage of the "
         "station's larger fibre stress, since a fibre near the neutral axis carries almost none. The 2D values "
         "get a GCI from three meshes (h = 2, 1, 0.5 mm; changes below 0.1 % are re-meshing noise, bounded by "
-        "3x the last change). Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
+        "3x the last change; the 3D study's TetGen meshes, at maximum edge 5, 3 and 2.5 mm, have a floor of 0.5 %). "
+        "Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
         "through the points an eighth of the bone from each joint, outside the pin holes), which rigid-body "
         "motion does not change.",
         "",
