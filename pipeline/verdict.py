@@ -27,6 +27,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field, replace
 
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.cases.catalog import TITLES, active_cases
 from linkfinger.pipeline.cases.gates import case_modes, in_plane_modes, merged_modes, nonlinear_modes
 from linkfinger.pipeline.continuum.corner_kt import corner_factors, corner_kts, merged_corners
@@ -127,7 +128,10 @@ class Verdict:
 
     @property
     def summary(self) -> str:
-        """The verdict in one line, e.g. 'PASS: worst-case FoS 2.66 (required 2; ...) ...'."""
+        """The verdict in one line, e.g. 'PASS: worst-case FoS 2.66 (required 2) at ...; governing: ...'.
+
+        The governing mode and place come after the pose, not in brackets: they have brackets of
+        their own ("member stress (lateral)")."""
         return self.box()["summary"]
 
     @property
@@ -164,8 +168,9 @@ def _summary(box: dict, print_failures: int) -> str:
     ready = {None: "print readiness not required", True: "all parts print-ready"}.get(
         box["print_ready"], f"{print_failures} print-readiness failure(s)")
     governs = box["governing"]["text"] if box["governing"] else "no mode carries load"
-    return (f"{box['status']}: worst-case FoS {_fos_text(box['fos'])} (required {box['min_fos']:g}; {governs}) at "
-            f"{box['worst_pose']['text']}, the lowest of {box['poses']} poses over the stroke box; {ready}")
+    return (f"{box['status']}: worst-case FoS {_fos_text(box['fos'])} (required {box['min_fos']:g}) at "
+            f"{box['worst_pose']['text']}, the lowest of {box['poses']} poses over the stroke box; "
+            f"governing: {governs}; {ready}")
 
 
 def box_lines(box: dict) -> list[str]:
@@ -240,15 +245,15 @@ def decide(config, sweep_result, strength: StrengthInputs, ready: dict | None) -
     fos, pose = governing.fos, dict(governing.pose)
     governs = f"{governing.mode} at {governing.location}, {governing.load_case} case"
     where = (f"{governing.mode}: {governing.demand:.4g} {governing.unit} against {governing.capacity:.4g} "
-             f"{governing.unit} at {governing.location} ({governing.load_case} case)")
+             f"{governing.unit} at {governing.location}, {governing.load_case} case")
     if not config.fea.hole_kt:
         governs += "; fea.hole_kt = false"
     reasons = []
     if not fos >= min_fos:  # NaN fails too
-        reasons.append(f"FoS {_fos_text(fos)} < check.min_fos {min_fos:g}: {where} at {pose_text(pose)}")
+        reasons.append(f"FoS {_fos_text(fos)} < check.min_fos {min_fos:g}: {where}, at {pose_text(pose)}")
     # every other mode below the limit, one line each, so a designer sees all that must change
-    reasons += [f"{m.mode} at {m.location} ({m.load_case} case): FoS {_fos_text(m.fos)} < check.min_fos "
-                f"{min_fos:g} ({m.demand:.4g} {m.unit} against {m.capacity:.4g} {m.unit} at {pose_text(m.pose)})"
+    reasons += [f"{m.mode} at {m.location}, {m.load_case} case: FoS {_fos_text(m.fos)} < check.min_fos "
+                f"{min_fos:g}: {m.demand:.4g} {m.unit} against {m.capacity:.4g} {m.unit} at {pose_text(m.pose)}"
                 for m in modes[1:] if not m.fos >= min_fos]
     reasons += [f"{c.name}: {c.note}; set parts.corner_fillet_radius > 0" for c in strength.corners if c.kt is None]
     print_ready, printing = None, []
@@ -281,11 +286,13 @@ def evaluate(config, progress: bool = False, sweep_result=None, ready: dict | No
     when it is required."""
     with progress_bar("verdict: pose sweeps", 2 * SWEEP_STEPS, quiet=not progress) as tick:
         if sweep_result is None:
-            _, sweep_result = run_fea(config, None, None, tick)
+            # pure functions of the configuration: an unchanged design is read from the disk cache
+            _, sweep_result = cache.cached("pose-sweep", repr(config), lambda: run_fea(config, None, None, tick))
         elif sweep_result.shape != (config.fea.sweep_grid,) * 2:
             raise ValueError(f"sweep_result has a {sweep_result.shape} grid, the verdict's sweep "
                              f"{config.fea.sweep_grid} per axis")  # a caller's bug
-        strength = strength_inputs(config, sweep_result, tick)
+        strength = cache.cached("strength", repr(config), lambda: strength_inputs(config, sweep_result, tick))
     if ready is None and config.check.require_print_ready:
-        ready = readiness(config, progress=progress)
+        ready = cache.cached("readiness", repr((config.design, config.printer, config.material)),
+                             lambda: readiness(config, progress=progress))
     return decide(config, sweep_result, strength, ready)
