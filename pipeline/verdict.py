@@ -118,8 +118,8 @@ class Verdict:
             return {"needed": self.marginal, "text": self.advice["text"], "suggestion": self.advice["suggestion"],
                     "alternatives": list(self.advice["alternatives"])}
         if self.marginal:
-            return {**none, "needed": True, "text": "`linkfinger check` works out which single parameter change "
-                    "gives the required FoS (not run here)"}
+            return {**none, "needed": True, "text": "not looked for here: `linkfinger check` (without "
+                    "`--no-advice`) finds the single parameter change that gives the required FoS"}
         margin = f"FoS {_fos_text(self.fos)} is {self.fos / self.min_fos:.2f} x the required {self.min_fos:g}"
         if self.print_reasons:
             return {**none, "needed": True, "text": f"{margin}: the strength needs no change; the print-readiness "

@@ -57,7 +57,8 @@ def test_the_verdict_box_is_the_same_in_stdout_markdown_html_and_json(failing):
     out = failing["stdout"]
     assert out[0].startswith("report written to ") and out[0].split()[3].endswith("report.html")
     assert out[1:] == failing["doc"]["verdict"]["lines"]
-    assert out[1].startswith(f"FAIL: worst-case FoS {fos} (required 2; {governing['text']})")
+    assert out[1].startswith(f"FAIL: worst-case FoS {fos} (required 2) at ")
+    assert f"governing: {governing['text']}" in out[1]
     assert f"what to change: {change}" in out
     # report.md opens with the box
     md = failing["md"].splitlines()
@@ -131,6 +132,14 @@ def test_a_design_with_margin_gets_no_suggestion(capsys):
     assert data["advice"] is None and data["box"]["change"]["text"] == change["text"]
 
 
+def test_check_no_advice_gives_the_verdict_alone(failing, capsys):
+    assert main(["check", "--json", "--no-advice", *_args(FAILING)]) == 1
+    data = json.loads(capsys.readouterr().out)
+    assert data["advice"] is None and data["box"]["change"]["needed"] and data["box"]["change"]["suggestion"] is None
+    assert data["box"]["change"]["text"].startswith("not looked for here")
+    assert data["fos"] == pytest.approx(failing["doc"]["verdict"]["fos"], rel=1e-12)
+
+
 def test_a_marginal_design_is_told_how_to_get_the_margin_back():
     """Passing at 2.71 against 2.6 (less than 1.1 x): the target is 1.1 x 2.6 = 2.86; through the
     strength alone (FoS proportional to it) the change is closed-form."""
@@ -145,3 +154,13 @@ def test_a_marginal_design_is_told_how_to_get_the_margin_back():
     assert s["fos_after"] == pytest.approx(verdict.fos * s["to"] / 33.0, rel=1e-6)
     boxed = verdict.with_advice(advice).box()
     assert boxed["passed"] and boxed["change"]["needed"] and boxed["change"]["text"] == s["text"]
+
+
+def test_a_design_far_from_its_target_is_not_searched():
+    """2.71 against 12: more than the 4 x one parameter within a factor 2 of its value gives."""
+    config = load_config(overrides=CHEAP + ["check.min_fos=12"])
+    verdict = evaluate(config)
+    advice = advise(config, verdict)
+    assert advice["suggestion"] is None and advice["sensitivities"] == [] and advice["fast_gate"] is None
+    assert f"would have to rise {12 / verdict.fos:.3g} x to 12" in advice["text"]
+    assert verdict.with_advice(advice).lines[-1] == f"what to change: {advice['text']}"

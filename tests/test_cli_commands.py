@@ -53,7 +53,7 @@ def test_check_passes_the_default_design(capsys):
 
 
 def test_check_fails_thinner_phalanges_and_says_why(capsys):
-    assert main(["check", "--config", str(CONFIGS / "thin_phalanges.toml")]) == 1
+    assert main(["check", "--no-advice", "--config", str(CONFIGS / "thin_phalanges.toml")]) == 1
     out = capsys.readouterr().out
     assert "FoS" in out and "< check.min_fos 2" in out and "lug root" in out
 

@@ -78,7 +78,8 @@ def test_check_fails_on_an_off_diagonal_pose_the_coupled_path_passes(capsys):
     pose with CD = DG is above it; the gate names the pose as (CD, DG, PIP, DIP). The pinch case alone:
     the lateral case's worst pose (its force 0.76 x tip_N, out of the plane) is another question."""
     heavy = ["--set", "loads.tip_N=30", "--set", 'check.cases=["pinch"]']
-    code, out = _run(capsys, "check", "--json", *heavy)
+    no_advice = ["--no-advice"]  # what to change is tests/test_advice.py's
+    code, out = _run(capsys, "check", "--json", *no_advice, *heavy)
     verdict = json.loads(out.out)
     assert code == 1 and not verdict["passed"] and verdict["fos"] < 2.0
     pose = verdict["worst_pose"]
@@ -90,7 +91,7 @@ def test_check_fails_on_an_off_diagonal_pose_the_coupled_path_passes(capsys):
     # the gate's FoS is never above the FoS `fea --pose` gives at that pose (its beam stress alone)
     code, out = _run(capsys, "fea", "--json", "--pose", f"{pose['CD']!r},{pose['DG']!r}", *heavy)
     assert verdict["fos"] <= json.loads(out.out)["pose"]["fos"] * (1 + 1e-12)
-    code, out = _run(capsys, "check", *heavy)
+    code, out = _run(capsys, "check", *no_advice, *heavy)
     assert f"CD {pose['CD']:.2f}, DG {pose['DG']:.2f} mm (PIP {pose['pip_deg']:.1f}°" in out.out
 
 

@@ -26,6 +26,11 @@ DESIGN_PARAMETERS = (
     "material.yield_strength", "material.uts", "material.E",
 )
 
+# A suggestion keeps the parameter within this factor of its value (and inside its declared range):
+# a strength declared up to 1e5 MPa could always "pass" a design, but no printed material is ten
+# times stronger than another, and a part three times as thick is another design.
+MAX_FACTOR = 2.0
+
 # where an automatic material value comes from: the printed-strength table or the bulk table
 _PRINTED = {"in_layer_strength": "in_layer", "across_layer_strength": "across_layer",
             "interlayer_shear_strength": "interlayer_shear"}
@@ -37,10 +42,11 @@ class Parameter:
     key: str  # "parts.tongue_width"
     value: float  # the design's (an automatic material value resolved from its table)
     unit: str
-    low: float  # the declared range, open bounds moved just inside
-    high: float
+    low: float  # the searched range: the declared one (open bounds moved just inside), within
+    high: float  # MAX_FACTOR of the value
     integer: bool
     automatic: bool  # the design leaves it to the material table
+    declared: tuple[float, float] = (-math.inf, math.inf)
 
     @property
     def scale(self) -> float:
@@ -77,7 +83,12 @@ def parameter(config, key: str) -> Parameter:
         inside(meta["gt"], 1) if meta.get("gt") is not None else -math.inf)
     high = meta["le"] if meta.get("le") is not None else (
         inside(meta["lt"], -1) if meta.get("lt") is not None else math.inf)
-    return Parameter(key, float(value), meta.get("unit", ""), float(low), float(high), integer, automatic)
+    value = float(value)
+    searched = (max(low, value / MAX_FACTOR), min(high, value * MAX_FACTOR)) if value > 0.0 else (low, high)
+    if integer:
+        searched = (math.ceil(searched[0]), math.floor(searched[1]))
+    return Parameter(key, value, meta.get("unit", ""), float(searched[0]), float(searched[1]), integer, automatic,
+                     (float(low), float(high)))
 
 
 def with_value(config, p: Parameter, value: float):

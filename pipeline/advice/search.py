@@ -27,7 +27,14 @@ import math
 import time
 
 from linkfinger.pipeline.advice.fast import FastGate, mode_key
-from linkfinger.pipeline.advice.parameters import DESIGN_PARAMETERS, REFUSED, parameter, valid_limit, with_value
+from linkfinger.pipeline.advice.parameters import (
+    DESIGN_PARAMETERS,
+    MAX_FACTOR,
+    REFUSED,
+    parameter,
+    valid_limit,
+    with_value,
+)
 from linkfinger.pipeline.progress import progress_bar
 from linkfinger.pipeline.verdict import MARGIN, evaluate
 
@@ -39,6 +46,10 @@ ITERATIONS = 5  # fast evaluations per searched parameter
 VERIFIED = 3  # candidates re-run through the full gate
 RERUNS = 3  # full runs per candidate
 STEP_FURTHER = 1.05
+# With every parameter within MAX_FACTOR of its value, one change lifts a FoS by about MAX_FACTOR^2 at
+# most (a section's bending strength goes as its width x depth^2, a pin's shear as its diameter^2): a
+# design further from its target is not searched (it takes more than one change).
+HOPELESS = MAX_FACTOR ** 2
 
 
 def _rows(gate, config) -> dict:
@@ -53,7 +64,8 @@ def _sensitivity(gate, config, p, base: dict) -> dict:
     """dFoS/dp of the gate's FoS and of every mode (forward difference on the fast gate)."""
     step = 1.0 if p.integer else FD_STEP * p.scale
     entry = {"parameter": p.key, "value": p.value, "unit": p.unit, "automatic": p.automatic,
-             "range": [p.low, p.high], "step": None, "dfos_dp": None, "slopes": {}, "status": ""}
+             "range": list(p.declared), "searched": [p.low, p.high], "step": None, "dfos_dp": None, "slopes": {},
+             "status": ""}
     for h in (step, -step):
         if not p.low <= p.value + h <= p.high:
             continue
@@ -99,7 +111,8 @@ def _linear_change(entry: dict, base: dict, target: float, p) -> tuple[float | N
                 why.append(f"{'raising' if sign > 0 else 'lowering'} it takes {first.mode} at {first.location} "
                            f"({first.load_case} case) below FoS {target:g} first")
             elif not p.low <= value <= p.high:
-                why.append(f"it would take {value:.4g}{' ' + p.unit if p.unit else ''}, outside its range")
+                why.append(f"it would take {value:.4g}{' ' + p.unit if p.unit else ''}, beyond {p.low:g} to {p.high:g} "
+                           f"(its range within a factor {MAX_FACTOR:g} of its value)")
             elif best is None or lower < abs(best):
                 best = sign * lower
     if best is not None:
@@ -256,11 +269,16 @@ def advise(config, verdict, progress: bool = False, keys=DESIGN_PARAMETERS) -> d
     start = time.perf_counter()
     target = verdict.min_fos if not verdict.strength_passed else MARGIN * verdict.min_fos
     out = {"target_fos": target, "base_fos": verdict.fos, "suggestion": None, "alternatives": [],
-           "sensitivities": [], "full_runs": 0}
+           "sensitivities": [], "fast_gate": None, "full_runs": 0, "seconds": {}}
     sharp = [c["name"] for c in verdict.corners if c["kt"] is None]
     if sharp:
         out["text"] = (f"set parts.corner_fillet_radius > 0: {', '.join(sharp)} are sharp (no Kt exists), so no "
                        "other change can make the gate pass")
+        return out
+    if not verdict.fos * HOPELESS >= target:
+        out["text"] = (f"FoS {verdict.fos:.3g} would have to rise {target / verdict.fos:.3g} x to {target:g}: "
+                       f"more than one parameter changed by up to a factor {MAX_FACTOR:g} gives (about "
+                       f"{HOPELESS:g} x at most); it takes several changes (not searched)")
         return out
     params = [parameter(config, key) for key in keys]
     with progress_bar("what to change", len(params) + SOLVED * 2 + VERIFIED * 2, quiet=not progress) as tick:
@@ -345,6 +363,5 @@ def _public(p, entry: dict, base: dict) -> dict:
               "dfos_dp": entry["slopes"].get(key, 0.0)}
              for key, row in sorted(base.items(), key=lambda kv: kv[1].fos)[:3]]
     return {"parameter": p.key, "value": p.value, "unit": p.unit, "automatic": p.automatic, "range": entry["range"],
-            "step": entry["step"], "dfos_dp": entry["dfos_dp"], "modes": modes, "estimate": entry["estimate"],
-            "status": entry["status"],
-            "verified": entry.get("verified")}
+            "searched": entry["searched"], "step": entry["step"], "dfos_dp": entry["dfos_dp"], "modes": modes,
+            "estimate": entry["estimate"], "status": entry["status"], "verified": entry.get("verified")}

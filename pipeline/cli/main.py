@@ -108,6 +108,8 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("check", help="CI gate: worst-case FoS >= limit and every part print-ready")
     _common(p)
     p.add_argument("--min-fos", type=float, metavar="X", help="required safety factor (default check.min_fos)")
+    p.add_argument("--no-advice", action="store_true",
+                   help="do not look for what to change when the design fails or is marginal (the verdict alone)")
 
     p = sub.add_parser("converge", help="mesh-convergence study (Richardson/GCI) and continuum verification")
     _common(p, out=True)
@@ -266,7 +268,7 @@ def cmd_check(args) -> int:
     if args.min_fos is not None:
         config = apply_override(config, "check.min_fos", args.min_fos)
     verdict = evaluate(config, progress=not args.json)
-    if verdict.marginal:  # failing or marginal: what single change would pass (README "What to change")
+    if verdict.marginal and not args.no_advice:  # what single change would pass (README "What to change")
         verdict = verdict.with_advice(advise(config, verdict, progress=not args.json))
     if args.json:
         print(json.dumps(json_safe(verdict.to_dict()), indent=2, allow_nan=False))
@@ -281,7 +283,7 @@ def cmd_check(args) -> int:
         for m in verdict.modes[:CHECK_MODES_SHOWN]:
             print(f"  FoS {m.fos:6.2f}  [{m.load_case}] {m.mode} at {m.location}: {m.demand:.4g} of {m.capacity:.4g} "
                   f"{m.unit}")
-        if verdict.advice is not None:
+        if verdict.advice is not None and verdict.advice["sensitivities"]:
             print(_sensitivity_text(verdict.advice))
     return EXIT_OK if verdict.passed else EXIT_CHECK_FAILED
 
@@ -290,9 +292,9 @@ def _sensitivity_text(advice: dict) -> str:
     """The parameters that move the FoS, most effective first: value, dFoS/dp, what it would take."""
     moving = [e for e in advice["sensitivities"] if e["dfos_dp"]]
     moving.sort(key=lambda e: -abs(e["dfos_dp"] * (e["value"] or 1.0)))
-    fast = advice.get("fast_gate", {})
-    lines = [f"sensitivity of the FoS (fast gate: {', '.join(fast.get('cases', []))} at their critical poses, "
-             f"the 2D Kt held; {len(moving)} of {len(advice['sensitivities'])} parameters move it; all in --json):"]
+    cases = ", ".join((advice["fast_gate"] or {}).get("cases", []))
+    lines = [f"sensitivity of the FoS (fast gate: the cases {cases} at their critical poses, the 2D Kt held; "
+             f"{len(moving)} of {len(advice['sensitivities'])} parameters move it; all in --json):"]
     for e in moving:
         unit = f" {e['unit']}" if e["unit"] else ""
         per = f"/{e['unit']}" if e["unit"] else ""

@@ -169,8 +169,8 @@ def _verdict_box(verdict: dict, changed: dict) -> str:
         f'<section class="verdict {_VERDICT_TEXT[passed][1]}" aria-label="verdict">'
         f'<div class="verdict-head">{_badge(passed)}<h2 class="verdict-title">{headline}</h2></div>'
         f'<div class="tiles">{"".join(tiles)}</div>'
-        f'<ul class="checks">{"".join(rows)}</ul>'
-        + (box_html(verdict["box"]) if verdict.get("box") else "") + f"{note}</section>"
+        + (box_html(verdict["box"]) if verdict.get("box") else "")
+        + f'<ul class="checks">{"".join(rows)}</ul>{note}</section>'
     )
 
 

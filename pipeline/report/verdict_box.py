@@ -37,7 +37,7 @@ def box_html(box: dict) -> str:
     come from ``html._verdict_box``)."""
     esc = html.escape
     g = box["governing"]
-    governing = (f"{esc(g['where'])} at {esc(box['worst_pose']['text'])}" if g else "no mode carries load")
+    governing = (f"{esc(g['where'])}, at {esc(box['worst_pose']['text'])}" if g else "no mode carries load")
     others = "".join(f"<li>or: {esc(other['text'])}</li>" for other in box["change"]["alternatives"])
     return (f'<div class="changed-note verdict-governing"><strong>Governing mode:</strong> {governing}</div>'
             f'<div class="changed-note verdict-change"><strong>What to change:</strong> '
