@@ -39,21 +39,23 @@ from linkfinger.pipeline.finger.sweep import worst_pose
 from linkfinger.pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
-# 3D study levels: TetGen maximum edge (mm) at SURFACE_SEGMENTS and solid.RADIUS_EDGE_RATIO. The
-# default proximal (13,327 mm^3) meshes into 66.8k, 88.2k and 114.3k DOF; Celik's (volume / N)^(1/3)
-# goes 1.037, 0.930, 0.842 mm (ratios 1.115, 1.104): below ~4 mm the surface's small features, not
-# the maximum edge, set the mesh, so finer levels would cost memory faster than they refine. The
-# finest level solves in ~10 s within ~1.1 GB (PARDISO's factor is most of it); its bone stations
-# agree with the 396k-DOF finest level of the former quality bounds (radius-edge 2, 10 degrees) to
-# 0.1-1 %.
-SOLID_LEVELS_H = (5.0, 3.0, 2.5)
+# 3D study levels: TetGen maximum edge (mm) at solid.RADIUS_EDGE_RATIO, each with its circles'
+# segments (the faceted holes are refined with the mesh). Below ~4 mm the exported surface's small
+# features (edges down to ~1e-3 mm where fillets meet booleans), not the maximum edge, set the mesh,
+# so refining the circles is what makes the levels differ: the default proximal (13,327 mm^3)
+# meshes into 40.1k, 57.0k and 88.2k DOF, Celik's (volume / N)^(1/3) 1.247, 1.094, 0.929 mm (ratios
+# 1.14, 1.18), and the finest level solves within ~0.8 GB (PARDISO's factor is most of it). Its bone
+# stations agree with the 396k-DOF finest level of the former study (16 segments throughout,
+# radius-edge 2 and 10 degree dihedrals, 3.5-6.5 GB) to 0.1-1 %.
+SOLID_LEVELS_H = (6.0, 4.0, 3.0)
+SOLID_LEVELS_SEGMENTS = (8, 12, 16)
 # A bigger part gets the same levels coarsened by one factor, so that its finest level stays near
 # this many DOF, estimated from its volume (SOLID_DOFS_PER_VOLUME is the default proximal's finest
-# level: 114,294 DOF x 2.5^3 / 13,327 mm^3). The estimate overstates a big part, whose surface
-# rather than volume sets the mesh: linkage.AB = 1000 mm (280,117 mm^3) meshes at 2.7 times the
-# levels. Unscaled it would not fit in the memory of these machines.
-MAX_SOLID_DOFS = 120_000
-SOLID_DOFS_PER_VOLUME = 134.0  # P2 DOF per (part volume / maximum edge^3)
+# level: 88,209 DOF x 3^3 / 13,327 mm^3). The estimate overstates a big part, whose surface rather
+# than volume sets the mesh: linkage.AB = 1000 mm (280,117 mm^3) meshes at 2.8 times the levels.
+# Unscaled it would not fit in the memory of these machines.
+MAX_SOLID_DOFS = 90_000
+SOLID_DOFS_PER_VOLUME = 178.7  # P2 DOF per (part volume / maximum edge^3)
 SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
 # stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
@@ -155,15 +157,19 @@ def solid_levels(design, part: str, levels_h=SOLID_LEVELS_H) -> tuple[float, ...
 def solid_study(config, part: str, loads, stations, levels_h=None, progress: bool = False, bone=None):
     """Mesh study of the part's 3D model; returns (StudyResult, finest result).
 
-    ``levels_h``: TetGen maximum edges, coarse to fine (default: ``solid_levels``). TetGen re-meshes
+    ``levels_h``: TetGen maximum edges, coarse to fine (default: ``solid_levels``), meshed with the
+    circles of SOLID_LEVELS_SEGMENTS. TetGen re-meshes
     every level (no nesting), so h is Celik's representative size of each mesh and the ratio is not
     constant; station values use the REMESH_NOISE floor like the 2D study."""
     levels_h = solid_levels(config.design, part) if levels_h is None else levels_h
+    if len(levels_h) != len(SOLID_LEVELS_SEGMENTS):
+        raise ValueError(f"levels_h has {len(levels_h)} levels, the study {len(SOLID_LEVELS_SEGMENTS)}")  # a caller's bug
     geometry = plane.plane_geometry(config.design, part)
     material = part_material(config)
 
     def solve_level(level: int):
-        result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level])
+        result = solid.solve_part_3d(config.design, geometry, loads, material, levels_h[level],
+                                     SOLID_LEVELS_SEGMENTS[level])
         volume = float(result.basis.dx.sum())  # quadrature weights x |det J|: the tetrahedra's volume
         return result, representative_h(volume, result.mesh.t.shape[1], 3)
 
