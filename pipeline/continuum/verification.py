@@ -163,7 +163,8 @@ def solid_study(config, part: str, loads, stations, levels_h=None, progress: boo
     constant; station values use the REMESH_NOISE floor like the 2D study."""
     levels_h = solid_levels(config.design, part) if levels_h is None else levels_h
     if len(levels_h) != len(SOLID_LEVELS_SEGMENTS):
-        raise ValueError(f"levels_h has {len(levels_h)} levels, the study {len(SOLID_LEVELS_SEGMENTS)}")  # a caller's bug
+        # a caller's bug
+        raise ValueError(f"levels_h has {len(levels_h)} levels, the study {len(SOLID_LEVELS_SEGMENTS)}")
     geometry = plane.plane_geometry(config.design, part)
     material = part_material(config)
 
