@@ -20,7 +20,15 @@ from dataclasses import dataclass
 from linkfinger.cad.params import ParameterError, check_fields, param
 from linkfinger.cad.parts import PartParams
 
-_LINK = dict(unit="mm", gt=0.0, le=1000.0)
+# Plausibility floor of every linkage length: 1 mm, under any printable joint (a pin hole alone is
+# 3.3 mm) yet 1/7 of the paper's shortest length (the 7 mm stroke), so a length typed in metres
+# (0.04 for 40 mm) is refused as such rather than by the stroke or assembly checks it would fail
+# next. The tip offsets JK and LJ may be 0 or small (a short J-K member still analyses).
+LINK_FLOOR = 1.0
+_LINK = dict(unit="mm", ge=LINK_FLOOR, le=1000.0)
+_BONE = dict(_LINK, what="finger link")
+_ARM = dict(_LINK, what="anchor or post arm")
+_STRING = dict(_LINK, what="string length")
 _OFFSET = dict(unit="mm", ge=0.0, le=1000.0)
 
 
@@ -28,36 +36,36 @@ _OFFSET = dict(unit="mm", ge=0.0, le=1000.0)
 class Linkage:
     """Table 2 link lengths and the actuation stroke of the two flexor strings (mm)."""
 
-    AB: float = param(40.0, doc="proximal bone, MCP (A) to PIP (B)", **_LINK)
-    BH: float = param(40.0, doc="intermediate bone, PIP (B) to DIP (H)", **_LINK)
-    HJ: float = param(30.0, doc="distal bone, DIP (H) to the tip station J", **_LINK)
-    AC: float = param(10.0, doc="palmar string-anchor arm at A (PPB1)", **_LINK)
-    AE: float = param(10.0, doc="dorsal rubber-loop arm at A (PPT1)", **_LINK)
-    BD: float = param(10.0, doc="palmar string-anchor arm at B (PPB2/IPB1)", **_LINK)
-    BF: float = param(10.0, doc="dorsal rubber-loop arm at B (PPT2/IPT1)", **_LINK)
-    GH: float = param(10.0, doc="palmar string-anchor arm at H (IPB2)", **_LINK)
-    HI: float = param(10.0, doc="dorsal rubber-loop arm at H (IPT2)", **_LINK)
+    AB: float = param(40.0, doc="proximal bone, MCP (A) to PIP (B)", **_BONE)
+    BH: float = param(40.0, doc="intermediate bone, PIP (B) to DIP (H)", **_BONE)
+    HJ: float = param(30.0, doc="distal bone, DIP (H) to the tip station J", **_BONE)
+    AC: float = param(10.0, doc="palmar string-anchor arm at A (PPB1)", **_ARM)
+    AE: float = param(10.0, doc="dorsal rubber-loop arm at A (PPT1)", **_ARM)
+    BD: float = param(10.0, doc="palmar string-anchor arm at B (PPB2/IPB1)", **_ARM)
+    BF: float = param(10.0, doc="dorsal rubber-loop arm at B (PPT2/IPT1)", **_ARM)
+    GH: float = param(10.0, doc="palmar string-anchor arm at H (IPB2)", **_ARM)
+    HI: float = param(10.0, doc="dorsal rubber-loop arm at H (IPT2)", **_ARM)
     JK: float = param(9.0, doc="palmar offset of the fingertip point K from J", **_OFFSET)
     LJ: float = param(9.0, doc="dorsal offset of the nail point L from J", **_OFFSET)
     stroke: float = param(
         7.0, doc="actuator travel: how much each string shortens from full extension to full flexion",
-        unit="mm", gt=0.0, le=1000.0,
+        what="actuator stroke", **_LINK,
     )
     CD_min: float | None = param(
         None, kind=float, doc="shortest proximal string length C-D (full flexion)",
-        auto="CD_max - stroke", **_LINK,
+        auto="CD_max - stroke", **_STRING,
     )
     CD_max: float | None = param(
         None, kind=float, doc="longest proximal string length C-D (full extension)",
-        auto="the straight-finger length, PIP = 180 deg", **_LINK,
+        auto="the straight-finger length, PIP = 180 deg", **_STRING,
     )
     DG_min: float | None = param(
         None, kind=float, doc="shortest distal string length D-G (full flexion)",
-        auto="DG_max - stroke", **_LINK,
+        auto="DG_max - stroke", **_STRING,
     )
     DG_max: float | None = param(
         None, kind=float, doc="longest distal string length D-G (full extension)",
-        auto="the straight-finger length, DIP = 180 deg", **_LINK,
+        auto="the straight-finger length, DIP = 180 deg", **_STRING,
     )
 
     def range_of(self, name: str) -> tuple[float, float]:

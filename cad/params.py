@@ -56,17 +56,21 @@ def param(
     choices: tuple[str, ...] | None = None,
     kind: type | None = None,
     auto: str = "",
+    what: str = "size",
 ) -> Any:
     """Declare a parameter field.
 
     Its type is the type of ``default`` unless ``kind`` is given. A default of None means the value
     is derived from other parameters unless set; ``auto`` says how (shown in docs and errors).
+    ``what`` names the thing in a few words for the message about a positive length under a tenth of its
+    lower bound ("0.04 mm is far below a plausible finger link"), which is how metres typed for mm show.
     """
     if kind is None:
         if default is None:
             raise TypeError("a parameter with a None default needs an explicit kind")
         kind = tuple if isinstance(default, tuple) else type(default)
-    meta = dict(unit=unit, doc=doc, gt=gt, ge=ge, lt=lt, le=le, choices=choices, kind=kind, auto=auto)
+    meta = dict(unit=unit, doc=doc, gt=gt, ge=ge, lt=lt, le=le, choices=choices, kind=kind, auto=auto,
+                what=what)
     if isinstance(default, (list, dict, set)):
         raise TypeError("mutable defaults are not allowed for parameters")
     return dataclasses.field(default=default, metadata=meta)
@@ -140,6 +144,11 @@ def check_value(name: str, value: Any, meta: dict) -> Any:
         and (meta.get("le") is None or value <= meta["le"])
     )
     if not bounds_ok:
+        low = next((meta[k] for k in ("gt", "ge") if meta.get(k) is not None), None)
+        if unit == "mm" and low is not None and 0.0 < value < 0.1 * low:
+            # a length this far under its floor is most often metres typed for mm
+            raise ParameterError(name, value, f"lengths are in mm; {value:g} mm is far below a plausible "
+                                 f"{meta.get('what') or 'size'}; {allowed}")
         raise ParameterError(name, value, allowed, unit)
     if meta.get("gt") == 0.0 and kind is not int and value < TINY:
         # a "positive" 1e-300 vanishes in the squares and powers derived from it (areas, inertias)

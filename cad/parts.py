@@ -25,34 +25,37 @@ _MM = dict(unit="mm")
 class PartParams:
     """Sizes of the printed phalanges (mm) and the mesh resolution."""
 
-    width: float = param(20.0, doc="finger width along z (pin axis direction)", gt=2.0, le=60.0, **_MM)
+    width: float = param(20.0, doc="finger width along z (pin axis direction)", gt=2.0, le=60.0, what="finger width",
+                         **_MM)
     height: float = param(
         14.0, doc="bone depth along y (palmar-dorsal); also the boss diameter around each pin",
-        gt=2.0, le=60.0, **_MM,
+        gt=2.0, le=60.0, what="bone depth", **_MM,
     )
     tongue_width: float = param(
         10.0, doc="thickness (z) of the tongue at B/H and of the anchor lugs of the intermediate and distal (the "
-        "proximal's lugs are full width)", gt=0.5, le=60.0, **_MM
+        "proximal's lugs are full width)", gt=0.5, le=60.0, what="tongue", **_MM
     )
     axial_clearance: float = param(
         0.15, doc="gap (z) between each side of a tongue and its fork cheek", ge=0.0, le=3.0, **_MM
     )
     pin_diameter: float = param(
-        3.0, doc="nominal diameter of the joint pins (hardware, not scaled)", gt=0.5, le=20.0, **_MM
+        3.0, doc="nominal diameter of the joint pins (hardware, not scaled)", gt=0.5, le=20.0, what="pin",
+        **_MM
     )
     pin_clearance: float = param(
         0.15, doc="radial gap between a pin and its printed hole", ge=0.0, le=2.0, **_MM
     )
     string_channel_diameter: float = param(
         1.5, doc="diameter of the string channels through the palmar lugs C, D, G",
-        gt=0.1, le=10.0, **_MM,
+        gt=0.1, le=10.0, what="string channel", **_MM,
     )
     loop_hole_diameter: float = param(
         2.5, doc="diameter of the rubber-loop holes through the dorsal posts E, F, I",
-        gt=0.1, le=10.0, **_MM,
+        gt=0.1, le=10.0, what="loop hole", **_MM,
     )
     lug_radius: float = param(
-        4.0, doc="half-width of the anchor lugs (radius of their rounded ends)", gt=0.2, le=20.0, **_MM
+        4.0, doc="half-width of the anchor lugs (radius of their rounded ends)", gt=0.2, le=20.0, what="lug",
+        **_MM
     )
     fillet_radius: float = param(
         1.5, doc="radius of the rounded edges of the bone bodies", ge=0.0, le=20.0, **_MM
@@ -63,7 +66,8 @@ class PartParams:
         "bottoms (0: sharp corners)", ge=0.0, le=10.0, **_MM,
     )
     pad_radius: float = param(
-        5.0, doc="radius of the fingertip pad whose most palmar point is K", gt=0.5, le=40.0, **_MM
+        5.0, doc="radius of the fingertip pad whose most palmar point is K", gt=0.5, le=40.0, what="fingertip pad",
+        **_MM
     )
     motion_clearance: float = param(
         0.4, doc="gap kept between the moving surfaces of neighbouring parts over the range of motion",
@@ -79,7 +83,7 @@ class PartParams:
     )
     min_wall: float = param(
         0.8, doc="thinnest wall allowed beside a hole or in a cheek (2 perimeters of a 0.4 mm nozzle)",
-        gt=0.0, le=10.0, **_MM,
+        ge=0.1, le=10.0, what="printed wall", **_MM,
     )
     segments: int = param(48, doc="polygon segments per full circle (holes, bosses)", ge=8, le=1024)
 

@@ -9,6 +9,9 @@ from linkfinger.cad.errors import InputError
 from linkfinger.cad.params import param
 
 ORIENTATIONS = ("flat", "auto")
+# cad knows no materials: a PrintSettings used on its own, with no filament density set, weighs
+# PLA (the default material). The pipeline sets the density from the material it analyses.
+PLA_DENSITY = 1.24  # g/cm^3
 
 
 class PrintSettingsError(InputError):
@@ -35,7 +38,10 @@ class PrintSettings:
             "in the layers (the better of its two faces); 'auto' = the best pose for printing alone (overhang, "
             "support, first layer), whatever it does to strength")
     filament_diameter: float = param(1.75, unit="mm", ge=0.5, le=5.0, doc="filament diameter")
-    filament_density: float = param(1.24, unit="g/cm^3", ge=0.1, le=25.0, doc="filament density (PLA 1.24)")
+    filament_density: float | None = param(
+        None, kind=float, unit="g/cm^3", ge=0.1, le=25.0, doc="filament density, for the mass estimates",
+        auto="the material's: material.density if set, else material.name's table value, 1.24 for PLA and "
+             "1.27 for PETG")
     # 2.5 nozzle widths: below that the hole perimeter loop leaves (almost) no opening and ooze
     # closes it; such holes are drilled after printing.
     min_hole_diameter: float = param(1.0, unit="mm", ge=0.1, le=50.0, doc="smallest hole that prints open")
@@ -48,6 +54,11 @@ class PrintSettings:
 
     def __post_init__(self):
         self.validate()
+
+    @property
+    def density(self) -> float:
+        """The filament density used (g/cm^3): as set, else PLA's (see PLA_DENSITY)."""
+        return PLA_DENSITY if self.filament_density is None else self.filament_density
 
     @property
     def min_wall_thickness(self) -> float:
@@ -68,7 +79,8 @@ class PrintSettings:
             raise PrintSettingsError(f"orientation = {self.orientation!r} must be one of "
                                      f"{', '.join(repr(o) for o in ORIENTATIONS)}")
         check("filament_diameter", 0.5, 5.0)
-        check("filament_density", 0.1, 25.0)
+        if self.filament_density is not None:
+            check("filament_density", 0.1, 25.0)
         check("min_hole_diameter", self.nozzle_diameter, 50.0)
         check("max_support_area", 0.0, 1e6)
         check("min_first_layer_area", 0.0, 1e5)

@@ -269,7 +269,7 @@ def estimate_material(mesh: trimesh.Trimesh, settings: PrintSettings) -> Materia
     shell = min(float(mesh.area) * settings.min_wall_thickness, volume)
     printed = shell + settings.infill_fraction * (volume - shell)
     filament_area = math.pi * (0.5 * settings.filament_diameter) ** 2
-    return MaterialEstimate(volume, printed, printed * settings.filament_density * 1e-3, printed / filament_area)
+    return MaterialEstimate(volume, printed, printed * settings.density * 1e-3, printed / filament_area)
 
 
 def check_material(mesh: trimesh.Trimesh, settings: PrintSettings | None = None) -> tuple[CheckResult, CheckResult]:
@@ -281,7 +281,7 @@ def check_material(mesh: trimesh.Trimesh, settings: PrintSettings | None = None)
     basis = (f"{settings.perimeters} x {settings.nozzle_diameter:g} mm shell + {settings.infill_fraction:.0%} "
              f"infill of {est.volume:.6g} mm^3; {est.printed_volume:.6g} mm^3 printed")
     return (_result("estimated_mass", est.mass if ok else None, None, "g", ok,
-                    f"{basis} at {settings.filament_density:g} g/cm^3"),
+                    f"{basis} at {settings.density:g} g/cm^3"),
             _result("filament_length", est.filament_length if ok else None, None, "mm", ok,
                     f"{basis} of {settings.filament_diameter:g} mm filament"))
 

@@ -5,6 +5,11 @@ Absence of ``prusa-slicer`` and slicer failures are reported in the :class:`Slic
 The slice uses the PrintSettings nozzle, layer height, perimeters, infill fraction and filament,
 with ``solid_layers`` top and bottom skin layers (4 x 0.2 mm by default, the min wall of the shell model
 of cad.printability.estimate_material); the slicer adds its own skirt and a thicker first layer.
+
+The slicer's "filament used" is everything it extrudes: the part, its support and the skirt. The
+G-code marks each extrusion with its feature (``;TYPE:Support material`` ...), so one slice also
+gives the part alone and the support alone (:func:`feature_extrusion`); on a proximal phalanx the
+part-only figure equals a second slice without support to within the skirt's few millimetres.
 """
 from __future__ import annotations
 
@@ -38,6 +43,10 @@ class SliceResult:
     filament_length: float | None = None  # mm
     filament_volume: float | None = None  # cm^3
     print_time: float | None = None  # s, "normal mode" estimate
+    # filament_mass split by feature (g; None when the G-code carries no feature comments):
+    part_mass: float | None = None  # perimeters, skins, infill, bridges: the part itself
+    support_mass: float | None = None  # support material and its interface layers
+    other_mass: float | None = None  # skirt/brim, custom G-code, wipe tower
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -83,11 +92,65 @@ def parse_gcode_figures(gcode: str) -> dict[str, float]:
     return figures
 
 
+SUPPORT_FEATURES = ("Support material", "Support material interface")
+OTHER_FEATURES = ("Skirt/Brim", "Custom", "Wipe tower", "")  # "": extrusion before any ;TYPE: comment
+# the lines that matter: feature comments, moves, E resets and the E mode (one C-level scan)
+_GCODE_LINE = re.compile(r"^(?:;TYPE:(?P<feature>[^\n]*)|(?P<command>G[01]|G92|M8[23])(?=[ \t;\n]|$)(?P<args>[^;\n]*))",
+                         re.MULTILINE)
+_E_WORD = re.compile(r"\bE(-?(?:\d+\.?\d*|\.\d+))")
+
+
+def feature_extrusion(gcode: str) -> dict[str, float]:
+    """Filament length (mm) fed by the extruding moves of each ``;TYPE:`` feature.
+
+    An extruding move is a G0/G1 with X or Y whose E advances; E-only moves are the retractions and
+    the re-primes after them, which cancel. Absolute (M82, the default) and relative (M83) E and
+    G92 resets are followed. The sum equals the slicer's "filament used [mm]".
+    """
+    out: dict[str, float] = {}
+    feature, e, relative = "", 0.0, False
+    for line in _GCODE_LINE.finditer(gcode):
+        command = line.group("command")
+        if command is None:
+            feature = line.group("feature").strip()
+        elif command in ("M82", "M83"):
+            relative = command == "M83"
+        else:
+            args = line.group("args")
+            word = _E_WORD.search(args)
+            if word is None:
+                continue
+            value = float(word.group(1))
+            if command == "G92":
+                e = value
+                continue
+            delta = value if relative else value - e
+            e = e + delta if relative else value
+            if delta > 0.0 and ("X" in args or "Y" in args):
+                out[feature] = out.get(feature, 0.0) + delta
+    return out
+
+
+def mass_by_feature(gcode: str, filament_mass: float, filament_length: float) -> dict[str, float] | None:
+    """The slicer's ``filament_mass`` split into part/support/other masses (g) in proportion to each
+    feature's filament length; None when the features do not add up to ``filament_length`` (within 1 %)
+    or the G-code names none."""
+    lengths = feature_extrusion(gcode)
+    total = sum(lengths.values())
+    if not lengths or set(lengths) == {""} or not abs(total - filament_length) <= 0.01 * max(filament_length, 1e-9):
+        return None
+    support = sum(v for k, v in lengths.items() if k in SUPPORT_FEATURES)
+    other = sum(v for k, v in lengths.items() if k in OTHER_FEATURES)
+    per_mm = filament_mass / total
+    return {"part_mass": (total - support - other) * per_mm, "support_mass": support * per_mm,
+            "other_mass": other * per_mm}
+
+
 def slicer_arguments(settings: PrintSettings) -> list[str]:
     skin_layers = settings.solid_layers
     return ["--nozzle-diameter", f"{settings.nozzle_diameter:g}",
             "--filament-diameter", f"{settings.filament_diameter:g}",
-            "--filament-density", f"{settings.filament_density:g}",
+            "--filament-density", f"{settings.density:g}",
             "--layer-height", f"{settings.layer_height:g}",
             "--perimeters", str(settings.perimeters),
             "--top-solid-layers", str(skin_layers), "--bottom-solid-layers", str(skin_layers),
@@ -135,10 +198,13 @@ def slice_stl(stl_path: str | Path, settings: PrintSettings | None = None, timeo
         if returncode != 0 or not gcode_path.is_file():
             tail = output.strip().splitlines()[-3:]
             return SliceResult(True, False, f"{EXECUTABLE} exit code {returncode}: {' | '.join(tail)}")
+        gcode = gcode_path.read_text(errors="replace")
         try:
-            figures = parse_gcode_figures(gcode_path.read_text(errors="replace"))
+            figures = parse_gcode_figures(gcode)
         except SlicerError as error:
             return SliceResult(True, False, f"unreadable G-code: {error}")
+        if "filament_mass" in figures and "filament_length" in figures:
+            figures.update(mass_by_feature(gcode, figures["filament_mass"], figures["filament_length"]) or {})
     missing = sorted(set(_FIGURES) - set(figures))
     if missing:
         return SliceResult(True, False, f"G-code lacks {', '.join(missing)}", **figures)

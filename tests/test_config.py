@@ -61,7 +61,7 @@ def test_set_overrides_after_file(tmp_path):
         ("[linkage]\nABB = 40\n", r"unknown key linkage.ABB \(did you mean 'AB'\?\)"),
         ("[linkag]\nAB = 40\n", r"unknown section \[linkag\] \(did you mean 'linkage'\?\)"),
         ("[linkage]\ncd_max = 40\n", r"did you mean 'CD_max'"),
-        ("[linkage]\nAB = -3\n", r"linkage.AB = -3 mm: must be a finite number > 0"),
+        ("[linkage]\nAB = -3\n", r"linkage.AB = -3 mm: must be a finite number >= 1"),
         ("[linkage]\nAB = 0\n", r"linkage.AB = 0 mm"),
         ("[linkage]\nAB = nan\n", r"linkage.AB = nan"),
         ("[linkage]\nAB = inf\n", r"linkage.AB = inf"),
@@ -126,3 +126,83 @@ def test_hash_changes_with_any_parameter():
 def test_linkage_is_frozen():
     with pytest.raises(dataclasses.FrozenInstanceError):
         Linkage().AB = 3
+
+
+def _cube(side=20.0):
+    import manifold3d as m3
+    import numpy as np
+    import trimesh
+
+    mesh = m3.Manifold.cube((side, side, side)).to_mesh64()
+    return trimesh.Trimesh(np.asarray(mesh.vert_properties)[:, :3], np.asarray(mesh.tri_verts), process=False)
+
+
+def test_filament_density_follows_the_material_unless_set():
+    from linkfinger.cad.printability import estimate_material
+
+    cube = _cube()  # solid infill (the default): the whole 8 cm^3 is printed
+    def mass(*overrides):
+        return estimate_material(cube, load_config(overrides=list(overrides)).print_settings).mass
+
+    pla = mass()
+    assert pla == pytest.approx(8.0 * 1.24)  # PLA's datasheet density (fea.materials)
+    # PETG (1.27 g/cm^3 in the material table) scales the mass by the density ratio
+    assert mass("material.name=PETG") == pytest.approx(pla * 1.27 / 1.24)
+    assert mass("material.name=nylon") == pytest.approx(8.0 * 1.01)
+    # a measured material density overrides the table; an explicit filament density wins over both
+    assert mass("material.name=PETG", "material.density=1.30") == pytest.approx(8.0 * 1.30)
+    assert mass("material.name=PETG", "print.filament_density=1.24") == pytest.approx(pla)
+    # the unresolved key stays None: PETG alone is not reported as a changed filament density
+    config = load_config(overrides=["material.name=PETG"])
+    assert config.printer.filament_density is None and "print.filament_density" not in differences(config)
+
+
+def test_the_parts_check_weighs_the_material():
+    """The print-readiness step (what the report and `cad` show) takes the resolved density."""
+    from linkfinger.cad import export
+    from linkfinger.cad.print_settings import PrintSettings
+    from linkfinger.cad.printability import estimate_material
+    from linkfinger.pipeline.parts.readiness import readiness
+
+    ready = readiness(load_config(overrides=["material.name=PETG"]))
+    proximal = export.part_mesh(Config().design, "proximal")
+    pla = estimate_material(proximal, PrintSettings(filament_density=1.24)).mass
+    assert ready["parts"]["proximal"]["report"]["estimated_mass"].value == pytest.approx(pla * 1.27 / 1.24)
+
+
+@pytest.mark.parametrize("key", ["AB", "BH", "HJ", "AC", "AE", "BD", "BF", "GH", "HI", "stroke"])
+def test_a_length_typed_in_metres_is_named_as_such(key):
+    """Every linkage length but JK/LJ, typed in metres (its default / 1000), is refused by its own
+    floor with "lengths are in mm", before the stroke or assembly checks it would also fail."""
+    metres = getattr(Linkage(), key) / 1000.0
+    pattern = rf"^linkage\.{key} = {metres:g}: lengths are in mm; {metres:g} mm is far below a plausible "
+    with pytest.raises(ParameterError, match=pattern):
+        load_config(overrides=[f"linkage.{key}={metres!r}"])
+    # the same from the cad API, without the config loader
+    with pytest.raises(ParameterError, match=pattern):
+        dataclasses.replace(Linkage(), **{key: metres}).validate()
+
+
+def test_length_floor_is_the_documented_one(tmp_path):
+    # the README's floor of 1 mm: just below it the range says so (the units are named only far below it,
+    # under a tenth); at the floor the value meets the geometric checks (a 1 mm bone cannot hold its joints)
+    with pytest.raises(ParameterError, match=r"^linkage\.AB = 0\.9 mm: must be a finite number >= 1 and <= 1000 mm$"):
+        load_config(overrides=["linkage.AB=0.9"])
+    with pytest.raises(ParameterError, match=r"^linkage\.stroke = 7 mm: must be <= 0\.950"):
+        load_config(overrides=["linkage.AB=1"])
+    # the tip offsets may be small: a 0.5 mm J-K member still analyses
+    assert load_config(overrides=["linkage.JK=0.5"]).design.linkage.JK == 0.5
+    # a whole file in metres: the first length is named
+    text = "[linkage]\n" + "".join(f"{k} = {getattr(Linkage(), k) / 1000!r}\n" for k in ("AB", "BH", "stroke"))
+    with pytest.raises(ParameterError, match=r"^linkage\.AB = 0\.04: lengths are in mm"):
+        load_config(write(tmp_path, text))
+
+
+def test_part_sizes_typed_in_metres_are_named_as_such():
+    with pytest.raises(ParameterError, match=r"^parts\.width = 0\.02: lengths are in mm; 0\.02 mm is far below "
+                                             r"a plausible finger width; must be a finite number > 2"):
+        load_config(overrides=["parts.width=0.02"])
+    with pytest.raises(ParameterError, match=r"^parts\.min_wall = 0\.0008: lengths are in mm"):
+        load_config(overrides=["parts.min_wall=0.0008"])
+    # a clearance may be 0: no floor, so a tiny one is taken as given
+    assert load_config(overrides=["parts.pin_clearance=0.00015"]).design.parts.pin_clearance == 0.00015

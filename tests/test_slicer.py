@@ -9,7 +9,15 @@ import trimesh
 
 import linkfinger.cad.slicer as slicer
 from linkfinger.cad.printability import PrintSettings
-from linkfinger.cad.slicer import SlicerError, parse_duration, parse_gcode_figures, slice_mesh, slice_stl
+from linkfinger.cad.slicer import (
+    SlicerError,
+    feature_extrusion,
+    mass_by_feature,
+    parse_duration,
+    parse_gcode_figures,
+    slice_mesh,
+    slice_stl,
+)
 
 GCODE_TAIL = """G1 X10 Y10
 ; filament used [mm] = 1365.87
@@ -18,6 +26,48 @@ GCODE_TAIL = """G1 X10 Y10
 ; estimated printing time (normal mode) = 1h 18m 14s
 ; estimated first layer printing time (normal mode) = 1m 2s
 """
+
+
+# PrusaSlicer's pattern: absolute E (M82) reset by G92 E0 per layer, a retraction (E-only, negative)
+# and its re-prime (E-only, positive) between features, travel moves without E.
+FEATURE_GCODE = """M82 ; use absolute distances for extrusion
+G92 E0
+;TYPE:Skirt/Brim
+G1 X10 Y10 E1.5
+G1 E-0.8 F2100 ; retract
+G92 E0
+G1 X20 Y10 F9000 ; travel
+G1 E0.8 F2100 ; re-prime
+;TYPE:External perimeter
+G1 X30 Y10 E3.8
+G1 X30 Y20 E6.8 ; comment E99
+;TYPE:Support material
+G1 X40 Y20 E8.0
+G1 X40.5 Y20 E7.5 ; a wipe retracts while moving: not extrusion
+G92 E0
+;TYPE:Internal infill
+M83 ; relative from here
+G1 X41 Y21 E0.25
+G1 Z0.4 E1.0 ; E with no X/Y: a re-prime in relative mode
+G1 X42 Y22 E.75
+;TYPE:Support material interface
+G1 X43 Y22 E0.5
+"""
+
+
+def test_feature_extrusion_of_hand_written_gcode():
+    # skirt 1.5; perimeter 3.8 - 0.8 + 3.0 = 6.0 (measured from the re-primed 0.8); support 1.2 + 0.5;
+    # infill 0.25 + 0.75 (relative)
+    assert feature_extrusion(FEATURE_GCODE) == pytest.approx({
+        "Skirt/Brim": 1.5, "External perimeter": 6.0, "Support material": 1.2, "Internal infill": 1.0,
+        "Support material interface": 0.5})
+    # split in proportion to length: 10.2 mm in all, 2 g -> part 7 mm, support 1.7 mm, skirt 1.5 mm
+    split = mass_by_feature(FEATURE_GCODE, 2.0, 10.2)
+    assert split == pytest.approx({"part_mass": 2.0 * 7.0 / 10.2, "support_mass": 2.0 * 1.7 / 10.2,
+                                   "other_mass": 2.0 * 1.5 / 10.2})
+    # features that do not add up to the slicer's own total, or no features at all: no split
+    assert mass_by_feature(FEATURE_GCODE, 2.0, 12.0) is None
+    assert mass_by_feature("G92 E0\nG1 X1 Y1 E2\n", 1.0, 2.0) is None
 
 
 def cube_mesh(side=20.0) -> trimesh.Trimesh:
@@ -104,3 +154,33 @@ def test_prusaslicer_slices_each_default_part(part):
     ours = estimate_material(mesh, PrintSettings())
     assert 0.8 * ours.mass < result.filament_mass < 2.5 * ours.mass
     assert result.print_time > 60.0
+    # its total is the part, the support and the skirt
+    assert result.part_mass + result.support_mass + result.other_mass == pytest.approx(result.filament_mass)
+    assert result.support_mass > 0.0
+
+
+@pytest.mark.skipif(slicer.find_prusa_slicer() is None, reason="prusa-slicer is not on PATH")
+def test_part_and_support_split_agrees_with_a_slice_without_support():
+    """The G-code's feature split against a second, independent slice of the proximal phalanx
+    without support: the part-only mass is the same, and the support is the difference of totals."""
+    from linkfinger.cad import export
+    from linkfinger.cad.design import Design
+    from linkfinger.cad.orientation import posed
+    from linkfinger.cad.printability import check_printability_in_best_orientation, estimate_material
+
+    mesh = export.part_mesh(Design(), "proximal")
+    choice, _ = check_printability_in_best_orientation(mesh)
+    part = posed(mesh, choice.transform)
+    with_support = slice_mesh(part, PrintSettings(), timeout=120, extra_args=("--support-material",))
+    without = slice_mesh(part, PrintSettings(), timeout=120)
+    assert with_support.ok and without.ok, (with_support.message, without.message)
+    assert without.support_mass == 0.0 and with_support.support_mass > 0.5
+    # the slicer rounds its grams to 0.01 g: the figures agree to that
+    assert with_support.part_mass == pytest.approx(without.part_mass, abs=0.02)
+    skirt_change = with_support.other_mass - without.other_mass  # the skirt goes round the support too
+    assert with_support.support_mass == pytest.approx(
+        with_support.filament_mass - without.filament_mass - skirt_change, abs=0.02)
+    # our estimate is of the part alone: it compares with the part-only figure (solid infill)
+    ours = estimate_material(mesh, PrintSettings()).mass
+    assert ours == pytest.approx(with_support.part_mass, rel=0.05)
+    assert abs(ours - with_support.part_mass) < abs(ours - with_support.filament_mass)

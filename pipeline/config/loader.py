@@ -38,6 +38,15 @@ class Config:
     check: CheckOptions = CheckOptions()
     printer: PrintSettings = PrintSettings()
 
+    @property
+    def print_settings(self) -> PrintSettings:
+        """``printer`` as the print checks and the slicer take it: the filament density, unless set,
+        is the material's (material.density, or its table value). ``printer`` itself keeps None, so
+        the parameters' differences and hash see only what the user set."""
+        if self.printer.filament_density is not None:
+            return self.printer
+        return dataclasses.replace(self.printer, filament_density=self.material.resolve().density)
+
     def validate(self) -> Config:
         """Range-check every section, then each section's own cross-field rules."""
         self.design.validate()

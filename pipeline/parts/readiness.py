@@ -22,6 +22,7 @@ def readiness(config, slice_parts: bool = False, progress: bool = False) -> dict
     support where the part has overhangs, for its own time and filament estimate.
     """
     design = config.design
+    settings = config.print_settings  # the filament density resolved from the material
     parts, slicing = {}, {}
     # the slicer runs in its own processes: start each part as soon as it is checked and measure
     # the clearances meanwhile
@@ -30,11 +31,11 @@ def readiness(config, slice_parts: bool = False, progress: bool = False) -> dict
         for part in PARTS:
             tick()
             mesh = export.part_mesh(design, part)
-            choice, report = check_printability_in_best_orientation(mesh, config.printer)
+            choice, report = check_printability_in_best_orientation(mesh, settings)
             parts[part] = {"orientation": choice.to_dict(), "report": report, "passed": report.passed}
             if slice_parts:
                 support = ("--support-material",) if (report["overhang_area"].value or 0) > 0 else ()
-                slicing[part] = pool.submit(slice_mesh, posed(mesh, choice.transform), config.printer,
+                slicing[part] = pool.submit(slice_mesh, posed(mesh, choice.transform), settings,
                                             extra_args=support)
         clearance = clearance_report(design)
         tick()
@@ -73,18 +74,38 @@ def write_part_files(config, directory: str | Path, pose=None) -> dict[str, Path
     return written
 
 
+MASS_NOTE = ("estimate_g is ours (cad.printability: shell + infill of the solid, no support, no skirt); "
+             "slicer_total_g is PrusaSlicer's 'filament used', which includes the support and the skirt; "
+             "slicer_part_g is its extrusion of the part alone (from the G-code's feature comments), the figure "
+             "to compare the estimate with")
+
+
+def mass_figures(entry: dict) -> dict:
+    """One part's mass (g): our estimate, and the slicer's part, support, skirt and total when sliced."""
+    estimate = entry["report"]["estimated_mass"].value
+    result = entry.get("slicer")
+    ok = result is not None and result.ok
+    return {"estimate_g": estimate,
+            "slicer_part_g": result.part_mass if ok else None,
+            "slicer_support_g": result.support_mass if ok else None,
+            "slicer_skirt_g": result.other_mass if ok else None,
+            "slicer_total_g": result.filament_mass if ok else None}
+
+
 def readiness_data(ready: dict) -> dict:
     def slicer(entry):
         result = entry.get("slicer")
         return None if result is None else {
             "available": result.available, "ok": result.ok, "message": result.message,
             "print_time_s": result.print_time, "filament_g": result.filament_mass,
-            "filament_mm": result.filament_length}
+            "filament_mm": result.filament_length, "part_g": result.part_mass,
+            "support_g": result.support_mass, "skirt_g": result.other_mass}
 
     return {
         "parts": {p: {"passed": e["passed"], "orientation": e["orientation"], "checks": e["report"].to_dict(),
-                      "slicer": slicer(e)}
+                      "mass": mass_figures(e), "slicer": slicer(e)}
                   for p, e in ready["parts"].items()},
+        "mass_note": MASS_NOTE,
         "clearance": ready["clearance"].to_dict(),
         "passed": not failure_reasons(ready),
         "reasons": failure_reasons(ready),
