@@ -87,8 +87,9 @@ class MaterialChoice:
     )
     uts: float | None = param(None, kind=float, unit="MPa", gt=0.0, le=1e5, doc="ultimate tensile strength",
                               auto="from the table")
-    density: float | None = param(None, kind=float, unit="g/cm^3", gt=0.0, le=30.0, doc="density",
-                                  auto="from the table")
+    density: float | None = param(
+        None, kind=float, unit="g/cm^3", gt=0.0, le=30.0,
+        doc="density; the parts' mass is weighed at it unless print.filament_density is set", auto="from the table")
 
     def resolve(self):
         overrides = {k: getattr(self, k) for k in ("E", "nu", "yield_strength", "uts", "density")}
