@@ -124,9 +124,9 @@ def section_breakdown() -> list[tuple[str, float]]:
         verdict = decide(config, sweep, strength, ready)
         plane_only = timed("continuum verification, 2D (worker process)",
                            lambda: verification(config, pose, solid_parts=()))
+        # the 2D studies again, read back from the cache, plus the 3D study
         timed("continuum verification, 3D study (worker process)",
               lambda: verification(config, pose, solid_parts=("proximal",)))
-        rows[-1] = (rows[-1][0], rows[-1][1] - rows[-2][1])  # the 2D part is repeated in it (cached)
         sections = [
             timed("failure modes section", lambda: report.modes_section(config, verdict)),
             timed("kinematics_section (table, Figures 8-9)", lambda: report.kinematics_section(config)),
