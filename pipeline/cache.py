@@ -13,6 +13,8 @@ second rename wins with an equal value. An entry that cannot be read (truncated 
 written by another Python) counts as a miss and is replaced. A cache that cannot be written (a
 read-only home) is skipped: the cache only ever saves time.
 
+At most MAX_BYTES are kept: the least recently used entries go first.
+
 Where: ``$LINKFINGER_CACHE_DIR`` if set, else the platform's user cache folder
 (``platformdirs.user_cache_dir("linkfinger")``: ``~/.cache/linkfinger`` on Linux).
 ``LINKFINGER_NO_CACHE=1`` (what ``--no-cache`` sets) bypasses it: nothing is read or written.
@@ -35,6 +37,8 @@ OFF_ENV = "LINKFINGER_NO_CACHE"
 # the libraries whose numbers end up in a cached value
 LIBRARIES = ("numpy", "scipy", "scikit-fem", "tetgen", "triangle", "manifold3d", "trimesh", "pypardiso", "pyamg")
 STALE_TEMP_S = 3600.0  # a temporary file older than this was left by a killed run
+# the default design's entries take ~20 MB; beyond this the least recently used are deleted
+MAX_BYTES = 2_000_000_000
 
 
 def enabled() -> bool:
@@ -84,11 +88,16 @@ def load(kind: str, name: str):
     path = _path(kind, name)
     try:
         with open(path, "rb") as handle:
-            return pickle.load(handle)
+            value = pickle.load(handle)
     except FileNotFoundError:
         return None
     except Exception:  # a damaged entry is a miss; the caller's store replaces it
         return None
+    try:
+        os.utime(path)  # recently used: kept the longest when the cache is pruned
+    except OSError:
+        pass
+    return value
 
 
 def store(kind: str, name: str, value) -> None:
@@ -107,8 +116,27 @@ def store(kind: str, name: str, value) -> None:
         except BaseException:
             Path(handle.name).unlink(missing_ok=True)
             raise
+        prune()
     except OSError:
         return
+
+
+def prune(limit: int = MAX_BYTES) -> None:
+    """Delete the least recently used entries until the cache holds at most ``limit`` bytes (another
+    run may delete the same entry: a vanished file is skipped)."""
+    entries = []
+    for path in directory().glob("*/*/*.pickle"):
+        try:
+            stat = path.stat()
+        except OSError:
+            continue
+        entries.append((stat.st_mtime, stat.st_size, path))
+    total = sum(size for _, size, _ in entries)
+    for _, size, path in sorted(entries):
+        if total <= limit:
+            return
+        path.unlink(missing_ok=True)
+        total -= size
 
 
 def _remove_stale_temporaries(folder: Path) -> None:

@@ -207,3 +207,15 @@ def test_the_gate_on_an_unchanged_design_is_read_back_whole(own_cache, monkeypat
     other = load_config(overrides=['check.cases=["pinch"]', "fea.sweep_grid=6"])
     with pytest.raises(AssertionError, match="cached"):
         gate.evaluate(other)
+
+
+def test_the_cache_keeps_the_most_recently_used_entries_within_its_limit(own_cache):
+    names = [cache.key("prune", str(i)) for i in range(4)]
+    for i, name in enumerate(names):
+        cache.store("prune", name, {"u": np.zeros(1000)})
+        os.utime(next(own_cache.rglob(f"{name}.pickle")), (1000 + i, 1000 + i))
+    assert cache.load("prune", names[0]) is not None  # read: now the most recently used
+    size = next(own_cache.rglob(f"{names[0]}.pickle")).stat().st_size
+    cache.prune(limit=2 * size)
+    kept = [name for name in names if cache.load("prune", name) is not None]
+    assert kept == [names[0], names[3]]
