@@ -28,7 +28,7 @@ CASES = ("pinch", "grasp", "dorsal", "lateral")
 IN_PLANE_TIP_CASES = ("pinch", "dorsal")  # a tip load at K in the finger's plane: the frame sweep
 
 TITLES = {
-    "pinch": "pinch: the paper's tip force normal to the pad",
+    "pinch": "the paper's tip force normal to the pad",
     "grasp": "power grasp of a cylinder through the pulley actuation",
     "dorsal": "dorsal push on the back of the fingertip, carried by the joint stops",
     "lateral": "lateral (sideways) force at the fingertip, out of the finger's plane",
