@@ -20,6 +20,7 @@ The gate's hole safety factor from these Kt is ``hole_kt``'s, its corner Kt ``co
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 import numpy as np
@@ -38,7 +39,10 @@ from linkfinger.pipeline.finger.convergence import frame_convergence
 from linkfinger.pipeline.finger.sweep import worst_pose
 from linkfinger.pipeline.output import write_atomic
 
-H_COARSE = 2.0  # mm, 2D study level 0; levels halve it
+H_COARSE = 2.0  # mm, 2D study level 0
+# each level divides h by this: 2, 1.41 and 1 mm. Halving (down to 0.5 mm, 204k DOF a part) made the
+# three parts' studies the report's largest cold cost (~12 s); the bone stations' GCI stays below 1 %
+PLANE_RATIO = math.sqrt(2.0)
 # 3D study levels: TetGen maximum edge (mm) at solid.RADIUS_EDGE_RATIO, each with its circles'
 # segments (the faceted holes are refined with the mesh). Below ~4 mm the exported surface's small
 # features (edges down to ~1e-3 mm where fillets meet booleans), not the maximum edge, set the mesh,
@@ -58,7 +62,7 @@ MAX_SOLID_DOFS = 90_000
 SOLID_DOFS_PER_VOLUME = 178.7  # P2 DOF per (part volume / maximum edge^3)
 SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
-# stations move by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
+# stations moved by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
 # nested refinements of one mesh), with either sign. Changes below this count as converged, with a
 # GCI bound of 3x the last change, rather than as a sign change of a divergent sequence; hole peaks
 # move by 1-3 % per level and stay classified by their trend.
@@ -116,20 +120,20 @@ def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: b
 
 
 def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
-    """Mesh study of the part's plane model at h = H_COARSE / 2^k; returns (StudyResult, finest result,
+    """Mesh study of the part's plane model at h = H_COARSE / PLANE_RATIO^k; returns (StudyResult, finest result,
     PlaneGeometry)."""
     geometry = plane.plane_geometry(config.design, part)
     material = part_material(config)
 
     def solve_level(level: int):
-        # h is the size-field parameter: every local size (global, at holes) halves with it, so the
-        # ratio is exactly 2 (Celik's (area / N)^(1/2) departs from 2 on the coarsest level, where
-        # the 12-segment minimum of the small holes takes over)
-        h = H_COARSE / 2**level
+        # h is the size-field parameter: every local size (global, at holes) scales with it, so the
+        # ratio is exactly PLANE_RATIO (Celik's (area / N)^(1/2) departs from it on the coarsest
+        # level, where the 12-segment minimum of the small holes takes over)
+        h = H_COARSE / PLANE_RATIO**level
         return plane.solve_part(config.design, geometry, loads, material, h), h
 
     study, finest = _mesh_study(levels, solve_level, lambda r: measure_plane(r, geometry, loads, stations, bone),
-                                2.0, progress)
+                                PLANE_RATIO, progress)
     return study, finest, geometry
 
 

@@ -158,7 +158,7 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "also given with the exact wedge stresses (tapered-beam column): the flexure formula misses a term of "
         "order tan(α)·V·d/M there. Differences are relative to that value and also given as a percentage of the "
         "station's larger fibre stress, since a fibre near the neutral axis carries almost none. The 2D values "
-        "get a GCI from three meshes (h = 2, 1, 0.5 mm; changes below 0.1 % are re-meshing noise, bounded by "
+        "get a GCI from three meshes (h = 2, 1.41, 1 mm; changes below 0.1 % are re-meshing noise, bounded by "
         "3x the last change; the 3D study's TetGen meshes, at maximum edge 5, 3 and 2.5 mm, have a floor of 0.5 %). "
         "Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
         "through the points an eighth of the bone from each joint, outside the pin holes), which rigid-body "
