@@ -25,8 +25,10 @@ the answer rides on the verdict (:meth:`Verdict.with_advice`).
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass, field, replace
 
+from linkfinger.cad.slicer import find_prusa_slicer
 from linkfinger.pipeline import cache
 from linkfinger.pipeline.cases.catalog import TITLES, active_cases
 from linkfinger.pipeline.cases.gates import case_modes, in_plane_modes, merged_modes, nonlinear_modes
@@ -279,6 +281,34 @@ def decide(config, sweep_result, strength: StrengthInputs, ready: dict | None) -
     )
 
 
+def cached_pose_sweep(config, tick=None):
+    """``run_fea(config)``: (the worst pose's result, the sweep), from the disk cache (pipeline.cache)
+    when this configuration was swept before; it is a pure function of the configuration."""
+    return cache.cached("pose-sweep", repr(config), lambda: run_fea(config, None, None, tick))
+
+
+def cached_strength(config, sweep_result, tick=None) -> StrengthInputs:
+    """:func:`strength_inputs` of the configuration's own sweep, from the disk cache when computed before."""
+    return cache.cached("strength", repr(config), lambda: strength_inputs(config, sweep_result, tick))
+
+
+def slicer_identity() -> str:
+    """Which PrusaSlicer the readiness would run (path, size, modification time), or 'none'."""
+    path = find_prusa_slicer()
+    if path is None:
+        return "none"
+    stat = os.stat(path)
+    return f"{path}:{stat.st_size}:{stat.st_mtime_ns}"
+
+
+def cached_readiness(config, slice_parts: bool = False, progress: bool = False) -> dict:
+    """:func:`readiness`, from the disk cache when computed before. Keyed by the parts, their printing
+    and their material (its density) only, and by the slicer when it is run: a changed load reads it back."""
+    key = (config.design, config.printer, config.material) + ((slicer_identity(),) if slice_parts else ())
+    return cache.cached("readiness-sliced" if slice_parts else "readiness", repr(key),
+                        lambda: readiness(config, slice_parts=slice_parts, progress=progress))
+
+
 def evaluate(config, progress: bool = False, sweep_result=None, ready: dict | None = None) -> Verdict:
     """The verdict on ``config``, running what is not given: the sweep over the ``fea.sweep_grid`` grid
     (a ``sweep_result`` of another sweep would change the answer, so pass only the configured one),
@@ -287,12 +317,11 @@ def evaluate(config, progress: bool = False, sweep_result=None, ready: dict | No
     with progress_bar("verdict: pose sweeps", 2 * SWEEP_STEPS, quiet=not progress) as tick:
         if sweep_result is None:
             # pure functions of the configuration: an unchanged design is read from the disk cache
-            _, sweep_result = cache.cached("pose-sweep", repr(config), lambda: run_fea(config, None, None, tick))
+            _, sweep_result = cached_pose_sweep(config, tick)
         elif sweep_result.shape != (config.fea.sweep_grid,) * 2:
             raise ValueError(f"sweep_result has a {sweep_result.shape} grid, the verdict's sweep "
                              f"{config.fea.sweep_grid} per axis")  # a caller's bug
-        strength = cache.cached("strength", repr(config), lambda: strength_inputs(config, sweep_result, tick))
+        strength = cached_strength(config, sweep_result, tick)
     if ready is None and config.check.require_print_ready:
-        ready = cache.cached("readiness", repr((config.design, config.printer, config.material)),
-                             lambda: readiness(config, progress=progress))
+        ready = cached_readiness(config, progress=progress)
     return decide(config, sweep_result, strength, ready)

@@ -12,15 +12,12 @@ from concurrent.futures import ProcessPoolExecutor
 from importlib import metadata
 from pathlib import Path
 
-from linkfinger.cad.slicer import find_prusa_slicer
 from linkfinger.pipeline import cache
 from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
 from linkfinger.pipeline.continuum.verification import verification
 from linkfinger.pipeline.finger.convergence import frame_convergence
-from linkfinger.pipeline.finger.sweep import run_fea
 from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
-from linkfinger.pipeline.parts.readiness import readiness
 from linkfinger.pipeline.progress import progress_bar
 from linkfinger.pipeline.report.convergence import convergence_section
 from linkfinger.pipeline.report.fea import fea_section
@@ -31,7 +28,7 @@ from linkfinger.pipeline.report.modes import modes_section
 from linkfinger.pipeline.report.part_figures import pictures_section
 from linkfinger.pipeline.report.parts import parts_section
 from linkfinger.pipeline.report.verdict_box import box_markdown
-from linkfinger.pipeline.verdict import Verdict, decide, strength_inputs
+from linkfinger.pipeline.verdict import Verdict, cached_pose_sweep, cached_readiness, cached_strength, decide
 
 SCHEMA_VERSION = 1
 CONVERGENCE_LEVELS = 4  # the frame study's levels in the report (as `linkfinger converge`'s default)
@@ -76,15 +73,6 @@ def cached_verification(config: Config, pose) -> dict:
     return cache.cached("verification", repr((config, tuple(pose))), lambda: verification(config, pose))
 
 
-def slicer_identity() -> str:
-    """Which PrusaSlicer the readiness would run (path, size, modification time), or 'none'."""
-    path = find_prusa_slicer()
-    if path is None:
-        return "none"
-    stat = os.stat(path)
-    return f"{path}:{stat.st_size}:{stat.st_mtime_ns}"
-
-
 def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[Section], Verdict]:
     """Every section, in reading order, and the verdict; later sections reuse what earlier ones computed.
 
@@ -97,17 +85,14 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
 
     # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
     # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
-    detail, result_sweep = cache.cached("pose-sweep", repr(config), lambda: run_fea(config))
+    detail, result_sweep = cached_pose_sweep(config)
     pose = (result_sweep.worst.CD, result_sweep.worst.DG)
     # spawn, not fork: the parent may already run MKL/OpenMP threads (PARDISO), which a fork copies
     # half-initialised
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
         verified = pool.submit(cached_verification, config, pose)
-        # the parts, their printing and their material (its density) only: a changed load reads it back
-        ready = cache.cached("readiness-sliced", repr((config.design, config.printer, config.material,
-                                                       slicer_identity())),
-                             lambda: readiness(config, slice_parts=True))
-        strength = cache.cached("strength", repr(config), lambda: strength_inputs(config, result_sweep))
+        ready = cached_readiness(config, slice_parts=True)
+        strength = cached_strength(config, result_sweep)
         kt = strength.hole_kt
         verdict = decide(config, result_sweep, strength, ready if config.check.require_print_ready else None)
         frame_study = frame_convergence(config, pose, CONVERGENCE_LEVELS, progress=False)  # while the worker runs
