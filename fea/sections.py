@@ -47,6 +47,8 @@ __all__ = [
 ]
 
 _GAUSS_POINTS = 24  # Q^2/b is smooth on each linear-width piece; 24 points are exact to ~1e-15
+# the rule once, not per shear integral (leggauss solves an eigenproblem: 0.2 s a frame study)
+_GAUSS_RULE = np.polynomial.legendre.leggauss(_GAUSS_POINTS)
 _EDGE_CHUNK_ENTRIES = 4_000_000  # bounds the (edges x pieces) work arrays
 
 
@@ -230,7 +232,7 @@ class _PolygonShape:
 
     def shear_integral(self) -> float:
         """integral of Q(y)^2 / b(y) dy over the depth (Gauss-Legendre on each piece)."""
-        xi, w = np.polynomial.legendre.leggauss(_GAUSS_POINTS)
+        xi, w = _GAUSS_RULE
         h = self.piece_height[:, None]
         t = self.heights[:-1, None] + h * (xi[None, :] + 1.0) / 2.0
         b = self.b_lo[:, None] + self.slope[:, None] * (t - self.heights[:-1, None])

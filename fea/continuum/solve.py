@@ -40,25 +40,30 @@ def _upper_with_diagonal(A: sp.spmatrix) -> sp.csr_matrix:
     return U
 
 
-def _direct(A: sp.csr_matrix, b: np.ndarray, solver: str, definite: bool) -> np.ndarray:
-    if solver in ("auto", "pardiso") and _have("pypardiso"):
-        from pypardiso.scipy_aliases import pypardiso_solver as pardiso
+def _symmetric_product(U: sp.csr_matrix, x: np.ndarray) -> np.ndarray:
+    """A x for the symmetric A whose upper triangle (diagonal included) is U."""
+    return U @ x + U.T @ x - U.diagonal() * x
 
-        # The shared instance is reused because each new PyPardisoSolver globs the
-        # file system for libmkl_rt (~1.4 s). Symmetric storage (upper triangle):
-        # mtype 2 = SPD, -2 = symmetric indefinite (saddle point); restored to 11 after.
-        pardiso.set_matrix_type(2 if definite else -2)
-        try:
-            x = np.asarray(pardiso.solve(_upper_with_diagonal(A), b))
-        except Exception as exc:  # pypardiso raises on a zero pivot
-            raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, "
-                                      "add supports") from exc
-        finally:
-            pardiso.free_memory(everything=True)
-            pardiso.set_matrix_type(11)
-        return x
-    if solver == "pardiso":
-        raise InputError("solver='pardiso' is unavailable: pypardiso is not installed (pip install pypardiso)")
+
+def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool) -> np.ndarray:
+    """Solve A x = b with PARDISO from A's upper triangle U (``_upper_with_diagonal``)."""
+    from pypardiso.scipy_aliases import pypardiso_solver as pardiso
+
+    # The shared instance is reused because each new PyPardisoSolver globs the
+    # file system for libmkl_rt (~1.4 s). Symmetric storage (upper triangle):
+    # mtype 2 = SPD, -2 = symmetric indefinite (saddle point); restored to 11 after.
+    pardiso.set_matrix_type(2 if definite else -2)
+    try:
+        return np.asarray(pardiso.solve(U, b))
+    except Exception as exc:  # pypardiso raises on a zero pivot
+        raise ContinuumSolveError(f"linear solve failed ({exc}): the model is probably a mechanism, "
+                                  "add supports") from exc
+    finally:
+        pardiso.free_memory(everything=True)
+        pardiso.set_matrix_type(11)
+
+
+def _superlu(A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
     try:
         return spla.splu(A.tocsc(), permc_spec="MMD_AT_PLUS_A").solve(b)
     except RuntimeError as exc:  # "Factor is exactly singular"
@@ -132,9 +137,22 @@ def solve_constrained(
     A.eliminate_zeros()
     if solver == "auto" and not _have("pypardiso") and n_mult == 0 and A.shape[0] > AUTO_AMG_DOFS and _have("pyamg"):
         solver = "amg"  # SuperLU fill-in makes large 3D systems take minutes
-    B = None if dof_coordinates is None else rigid_body_modes(np.asarray(dof_coordinates, dtype=float))[free]
-    x = _amg(A, rhs, rtol, B) if solver == "amg" else _direct(A, rhs, solver, definite=n_mult == 0)
-    residual = np.linalg.norm(A @ x - rhs) / max(np.linalg.norm(rhs), 1e-300)
+    if solver == "pardiso" and not _have("pypardiso"):
+        raise InputError("solver='pardiso' is unavailable: pypardiso is not installed (pip install pypardiso)")
+    if solver == "amg":
+        B = None if dof_coordinates is None else rigid_body_modes(np.asarray(dof_coordinates, dtype=float))[free]
+        x = _amg(A, rhs, rtol, B)
+        residual = np.linalg.norm(A @ x - rhs)
+    elif solver in ("auto", "pardiso") and _have("pypardiso"):
+        # PARDISO reads the upper triangle only: the whole matrix is let go before the factorisation
+        # (77 MB of the peak at the 3D study's finest level, 88k dofs)
+        A = _upper_with_diagonal(A)
+        x = _pardiso(A, rhs, definite=n_mult == 0)
+        residual = np.linalg.norm(_symmetric_product(A, x) - rhs)
+    else:
+        x = _superlu(A, rhs)
+        residual = np.linalg.norm(A @ x - rhs)
+    residual /= max(np.linalg.norm(rhs), 1e-300)
     if not np.all(np.isfinite(x)) or residual > 1e-6:
         raise ContinuumSolveError(
             f"linear solve failed (relative residual {residual:.2e}): the model is probably a mechanism, add supports"

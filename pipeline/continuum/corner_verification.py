@@ -15,13 +15,25 @@ from functools import lru_cache
 from linkfinger.cad.solids_joint_cuts import FORK_SLOT_BOTTOM
 from linkfinger.fea.continuum.stepped_bar import shoulder_kt_study
 from linkfinger.fea.convergence import judge_peak
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.continuum.corner_kt import bar, corner_kts
-from linkfinger.pipeline.finger.sections import LUG_ROOT
+from linkfinger.pipeline.finger.sections import LUG_ROOT, corner_stations
 
 
 @lru_cache(maxsize=16)
 def step_study(kind: str, wide: float, narrow: float, r: float):
-    return shoulder_kt_study(bar(kind, wide, narrow, r), "tension")
+    """The stepped or slotted bar's mesh study; on disk (it depends on the step's geometry alone, not
+    on the pose or the loads), so the report's worker reads what the main process computed."""
+    return cache.cached("step-study", repr((kind, wide, narrow, r)),
+                        lambda: shoulder_kt_study(bar(kind, wide, narrow, r), "tension"))
+
+
+def step_studies(design) -> None:
+    """Every thickness step's study of ``design``, computed ahead (into the caches)."""
+    for corner in corner_stations(design):
+        if corner.kind != LUG_ROOT:
+            g = corner.geometry
+            step_study(corner.kind, g.wide_thickness, g.narrow_thickness, g.fillet_radius)
 
 
 def corner_rows(config, pose, studies, key) -> list[dict]:

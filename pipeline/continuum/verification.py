@@ -29,6 +29,7 @@ from linkfinger.cad.solids import build_part
 from linkfinger.cad.solids_profiles import PART_NAMES
 from linkfinger.fea.continuum.vtu import vtu_bytes
 from linkfinger.fea.convergence import representative_h, run_study
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.continuum import plane, sag, solid
 from linkfinger.pipeline.continuum import stations as st
 from linkfinger.pipeline.continuum.corner_verification import corner_rows
@@ -36,7 +37,8 @@ from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
 from linkfinger.pipeline.continuum.loads import ROUND_OFF, frame_state, part_material
 from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.convergence import frame_convergence
-from linkfinger.pipeline.finger.sweep import worst_pose
+from linkfinger.pipeline.finger.load_case import joint_stops_of
+from linkfinger.pipeline.finger.sweep import model_sections, worst_pose
 from linkfinger.pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0
@@ -110,6 +112,9 @@ def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: b
     finest = {}
 
     def build(level: int):
+        # the previous level's result (its basis is most of its memory) is not kept while the next,
+        # larger one solves: only its measured values are
+        finest.clear()
         result, h = solve_level(level)
         finest["result"] = result
         return result.u.size, h, measure(result)
@@ -139,7 +144,8 @@ def plane_study(config, part: str, loads, stations, levels: int = 3, progress: b
 
 def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[dict, dict]:
     """(station width-averaged von Mises and, with bone, the sag; hole peaks) of one 3D solution."""
-    values = {f"{s.part} {s.label} {s.fibre}": _width_averaged_von_mises(result, s, parts) for s in stations}
+    averaged = _width_averaged_von_mises(result, stations, parts)
+    values = {f"{s.part} {s.label} {s.fibre}": v for s, v in zip(stations, averaged)}
     if bone is not None:
         values[_sag_key(geometry.part)] = sag.continuum_sag(result, *bone)
     # raw element values at the P2 nodes, searched in a cylinder round the hole axis (a 2D centre:
@@ -185,15 +191,29 @@ def solid_study(config, part: str, loads, stations, levels_h=None, progress: boo
     return _mesh_study(len(levels_h), solve_level, measure, None, progress, SOLID_REMESH_NOISE)
 
 
-def _width_averaged_von_mises(result, station, parts, samples: int = 15) -> float:
-    """Von Mises of the stress tensor averaged across the fibre's flat width (between the rounded
-    edges): the quantity beam theory predicts. At mid-width alone shear lag near the fork cheeks
-    moves the 3D stress by up to a third."""
+def _width_averaged_von_mises(result, stations, parts, samples: int = 15) -> list[float]:
+    """At each station, von Mises of the stress tensor averaged across the fibre's flat width (between
+    the rounded edges): the quantity beam theory predicts. At mid-width alone shear lag near the fork
+    cheeks moves the 3D stress by up to a third. All stations' points are located in one search."""
+    if not stations:
+        return []
     half = parts.width / 2 - parts.fillet_radius - 0.1
-    probe = _probe(station, 3)
     z = np.linspace(-half, half, samples)
-    points = np.vstack([np.full(samples, probe[0, 0]), np.full(samples, probe[1, 0]), z])
-    return float(result.von_mises(result.stress_at(points).mean(axis=1)[:, None])[0])
+    points = np.hstack([np.vstack([np.full(samples, p[0, 0]), np.full(samples, p[1, 0]), z])
+                        for p in (_probe(s, 3) for s in stations)])
+    stress = result.stress_at(points).reshape(-1, len(stations), samples).mean(axis=2)
+    return [float(v) for v in result.von_mises(stress)]
+
+
+def prepare_verification(config) -> None:
+    """What :func:`verification` needs that does not depend on the pose, computed ahead (in this
+    process's caches): the solid sections of the frame, its joint stops, the parts' plane geometry and
+    solids. The report runs it in its worker while the pose sweep finds the pose."""
+    model_sections(config, as_printed=False)
+    joint_stops_of(config)
+    for part in PART_NAMES:
+        plane.plane_geometry(config.design, part)
+        build_part(config.design, part)
 
 
 def frame_station_stresses(design, model, frame_result, stations) -> dict:
@@ -297,18 +317,22 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
             notes.append(st.no_station_reason(config.design, part))
         frame_sag = sag.frame_sag(config.design, result.model, frame_result, part)
         bone = (frame_sag["x_mm"], config.design.parts.width)
-        study, finest, geometry = plane_study(config, part, loads[part], stations, levels, progress, bone)
-        studies[part], plane_results[part] = study, finest
-        reactions[part] = {"2D": finest.reactions}
+        geometry = plane.plane_geometry(config.design, part)
         solid_peaks, solid_q = {}, {}
+        # the 3D study first: its finest solve (the largest memory of the report) then runs with no
+        # other model held
         if part in solid_parts:
             study3, res3 = solid_study(config, part, loads[part], stations, progress=progress, bone=bone)
-            studies[f"{part} 3D"] = study3
             solid_q = {q.name: q for q in study3.quantities}
             solid_peaks = {h.name: solid_q[f"{part} hole {h.name} peak 3D"].values[-1]
                            for h, _ in plane.loaded_holes(geometry, loads[part])}
             solid_results[part] = res3
-            reactions[part]["3D"] = res3.reactions
+        study, finest, _ = plane_study(config, part, loads[part], stations, levels, progress, bone)
+        studies[part], plane_results[part] = study, finest
+        reactions[part] = {"2D": finest.reactions}
+        if part in solid_results:
+            studies[f"{part} 3D"] = study3
+            reactions[part]["3D"] = solid_results[part].reactions
         frame = frame_station_stresses(config.design, result.model, frame_result, stations)
         station_rows += _station_rows(config, loads[part], stations, frame, study, solid_q)
         sag_rows.append(_sag_row(config, loads[part], frame_sag, study, solid_q))
@@ -364,6 +388,12 @@ def verification(config, pose, levels: int = 3, solid_parts=None, progress: bool
               for part, result in results.items()}
     return {"summary": summary(data), "fields": fields,
             "solid_parts": list(solid_parts)}
+
+
+def cached_verification(config, pose) -> dict:
+    """:func:`verification` at ``pose``, read from the disk cache when it was computed before. The
+    report runs it in its worker process, which imports only what this module needs."""
+    return cache.cached("verification", repr((config, tuple(pose))), lambda: verification(config, pose))
 
 
 def converge_data(config, levels: int, pose=None, progress=True, continuum=True) -> dict:

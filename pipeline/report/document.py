@@ -9,13 +9,14 @@ import os
 import shutil
 import tempfile
 from concurrent.futures import ProcessPoolExecutor
+from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
-from linkfinger.pipeline import cache
 from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
-from linkfinger.pipeline.continuum.verification import verification
+from linkfinger.pipeline.continuum.corner_verification import step_studies
+from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
 from linkfinger.pipeline.finger.convergence import frame_convergence
 from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
@@ -67,10 +68,27 @@ def provenance(config: Config) -> dict:
     }
 
 
-def cached_verification(config: Config, pose) -> dict:
-    """:func:`verification` at ``pose``, read from the disk cache when it was computed before (a
-    module-level function: the report runs it in a worker process)."""
-    return cache.cached("verification", repr((config, tuple(pose))), lambda: verification(config, pose))
+# the thread-count variables of the worker's numerical libraries (MKL for PARDISO, OpenBLAS, OpenMP)
+THREAD_VARIABLES = ("MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+@contextmanager
+def _worker_threads():
+    """While the worker process starts: its libraries get half the cores (unless the user set their
+    thread counts). Each would start one thread per core, and beside this busy process they would
+    oversubscribe the machine: on 2 cores the cold report took 1.8 s longer."""
+    threads = str(max(1, (os.cpu_count() or 2) // 2))
+    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, threads)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
 
 
 def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[Section], Verdict]:
@@ -83,16 +101,23 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
         tick()
         return section
 
-    # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
-    # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
-    detail, result_sweep = cached_pose_sweep(config)
-    pose = (result_sweep.worst.CD, result_sweep.worst.DG)
     # spawn, not fork: the parent may already run MKL/OpenMP threads (PARDISO), which a fork copies
     # half-initialised
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        # the worker starts, imports and cuts its sections while this process sweeps the poses
+        with _worker_threads():
+            pool.submit(prepare_verification, config)
+        # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
+        # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
+        detail, result_sweep = cached_pose_sweep(config)
+        pose = (result_sweep.worst.CD, result_sweep.worst.DG)
         verified = pool.submit(cached_verification, config, pose)
-        ready = cached_readiness(config, slice_parts=True)
+        # the strength first: its plane models at the pose are the ones the worker's corner rows read
+        # last, from the disk cache, instead of solving them a second time
         strength = cached_strength(config, result_sweep)
+        if cache.enabled():  # likewise, ahead of the worker's corner rows (which read them from the cache)
+            step_studies(config.design)
+        ready = cached_readiness(config, slice_parts=True)
         kt = strength.hole_kt
         verdict = decide(config, result_sweep, strength, ready if config.check.require_print_ready else None)
         frame_study = frame_convergence(config, pose, CONVERGENCE_LEVELS, progress=False)  # while the worker runs

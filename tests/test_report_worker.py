@@ -1,0 +1,67 @@
+"""The report's worker process: its thread counts, what it imports, and the pieces of the continuum
+verification rearranged for it (batched 3D probing, PARDISO from the upper triangle)."""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import subprocess
+import sys
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+import scipy.sparse as sp
+
+from linkfinger.fea.continuum.solve import _symmetric_product, _upper_with_diagonal, solve_constrained
+from linkfinger.pipeline.report.document import THREAD_VARIABLES, _worker_threads
+
+
+def _environment(names):
+    return {name: os.environ.get(name) for name in names}
+
+
+def test_worker_gets_half_the_cores_and_the_parent_environment_is_restored(monkeypatch):
+    monkeypatch.delenv("MKL_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "7")  # the user's own setting wins
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    before = _environment(THREAD_VARIABLES)
+    expected = str(max(1, (os.cpu_count() or 2) // 2))
+    with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with _worker_threads():
+            seen = pool.submit(_environment, THREAD_VARIABLES)
+        assert _environment(THREAD_VARIABLES) == before
+        child = seen.result()
+    assert child == {"MKL_NUM_THREADS": expected, "OMP_NUM_THREADS": "7", "OPENBLAS_NUM_THREADS": expected}
+
+
+def test_the_worker_module_does_not_import_the_report():
+    # the worker unpickles cached_verification from its module: importing the report (matplotlib,
+    # the HTML) there would cost the worker ~0.3 s and ~30 MB
+    code = ("import sys, linkfinger.pipeline.continuum.verification as v; "
+            "assert v.cached_verification.__module__ == v.__name__; "
+            "bad = [m for m in sys.modules if m.startswith(('matplotlib', 'linkfinger.pipeline.report'))]; "
+            "assert not bad, bad")
+    subprocess.run([sys.executable, "-c", code], check=True)
+
+
+def test_symmetric_product_from_the_upper_triangle():
+    rng = np.random.default_rng(3)
+    M = sp.random(60, 60, density=0.1, random_state=4, format="csr")
+    A = (M + M.T + sp.identity(60) * 5).tocsr()
+    x = rng.normal(size=60)
+    np.testing.assert_allclose(_symmetric_product(_upper_with_diagonal(A), x), A.toarray() @ x, rtol=1e-13)
+
+
+@pytest.mark.parametrize("solver", ["auto", "superlu"])
+def test_constrained_solve_matches_a_dense_solve(solver):
+    # a 1D chain of springs, fixed at dof 0, pulled at the far end: u_i = i F / k
+    n, k, F = 40, 250.0, 3.0
+    main = np.full(n, 2 * k)
+    main[-1] = k
+    K = sp.diags([main, -k * np.ones(n - 1), -k * np.ones(n - 1)], [0, 1, -1], format="csr")
+    f = np.zeros(n)
+    f[-1] = F
+    u, info = solve_constrained(K, f, np.array([0]), solver=solver)
+    np.testing.assert_allclose(u, np.arange(n) * F / k, rtol=1e-10)
+    assert info["n_free"] == n - 1
