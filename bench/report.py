@@ -81,7 +81,8 @@ def run_report(cache_dir: str, extra: tuple[str, ...] = ()) -> tuple[float, floa
             import resource
 
             peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
-        if process.returncode not in (0, 1):
+        # exit 1 is a FAIL verdict, but also a crash: only a written report counts
+        if process.returncode not in (0, 1) or not (Path(out) / "report.html").is_file():
             raise SystemExit(f"{' '.join(command)} failed (exit {process.returncode}): {stderr.strip()}")
     return wall, peak / 1e9
 

@@ -295,14 +295,12 @@ def part_points(linkage) -> dict[str, dict[str, np.ndarray]]:
 
 
 @lru_cache(maxsize=16)
-def _finger_sections(design, elements_per_bone: int, arm_elements: int, per_element: int,
-                     printed: tuple | None) -> FingerSections:
+def _members(design, printed: tuple | None) -> dict:
+    """The frame's members of ``design``, each with its memoised cuts: shared by every mesh of the
+    design (a mesh study's levels cut mostly the same stations, and scan the same profiles)."""
     parts = solids.build_parts(design)
     points = part_points(design.linkage)
     half_lug = design.parts.lug_radius
-    forced = {}
-    for corner in corner_stations(design):
-        forced.setdefault(corner.member, []).append(corner.position)
     bones, arms = {}, {}
     for part, (start, end) in BONES.items():
         pts = points[part]
@@ -310,15 +308,30 @@ def _finger_sections(design, elements_per_bone: int, arm_elements: int, per_elem
         # (the arms, the tip offset) whose fibres are not the bone's. Stiffness from the whole cut,
         # the weakest near each element's ends and middle: the pad does stiffen the distal bone, but
         # a short stub of lug is not a bone fibre in bending (the continuum's sag agrees within 5 %)
-        bone = _Member(parts[part], pts[start], pts[end], f"{start}{end}", design.parts.boss_radius, printed)
-        whole = _Member(parts[part], pts[start], pts[end], f"{start}{end}", printed=printed)
-        bones[part] = _mesh(bone, elements_per_bone, per_element, forced=forced.get(f"{start}{end}", ()),
-                            stiffness=whole)
+        bones[part] = (_Member(parts[part], pts[start], pts[end], f"{start}{end}", design.parts.boss_radius, printed),
+                       _Member(parts[part], pts[start], pts[end], f"{start}{end}", printed=printed))
         for arm_start, arm_end in ARMS[part]:
             name = f"{arm_start}{arm_end}"
-            member = _Member(parts[part], pts[arm_start], pts[arm_end], name, half_lug, printed)
-            arms[name] = _mesh(member, arm_elements, per_element, forced=forced.get(name, ()))
+            arms[name] = _Member(parts[part], pts[arm_start], pts[arm_end], name, half_lug, printed)
     pts = points["distal"]
     tip = _Member(parts["distal"], pts["J"], pts["K"], "JK", half_lug, printed)
+    return {"bones": bones, "arms": arms, "tip": tip}
+
+
+@lru_cache(maxsize=16)
+def _finger_sections(design, elements_per_bone: int, arm_elements: int, per_element: int,
+                     printed: tuple | None) -> FingerSections:
+    members = _members(design, printed)
+    forced = {}
+    for corner in corner_stations(design):
+        forced.setdefault(corner.member, []).append(corner.position)
+    bones, arms = {}, {}
+    for part, (start, end) in BONES.items():
+        bone, whole = members["bones"][part]
+        bones[part] = _mesh(bone, elements_per_bone, per_element, forced=forced.get(f"{start}{end}", ()),
+                            stiffness=whole)
+    for name, member in members["arms"].items():
+        arms[name] = _mesh(member, arm_elements, per_element, forced=forced.get(name, ()))
+    tip = members["tip"]
     # the fingertip load is a contact patch on the pad around K, not a beam load: no stations in it
     return FingerSections(bones, arms, _mesh(tip, arm_elements, per_element, max(0.0, tip.length - TIP_PATCH)))

@@ -8,11 +8,11 @@ import multiprocessing
 import os
 import shutil
 import tempfile
-from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
 from linkfinger.pipeline.continuum.corner_verification import step_studies
@@ -102,16 +102,17 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
         return section
 
     # spawn, not fork: the parent may already run MKL/OpenMP threads (PARDISO), which a fork copies
-    # half-initialised
-    with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        # the worker starts, imports and cuts its sections while this process sweeps the poses
-        with _worker_threads():
-            pool.submit(prepare_verification, config)
+    # half-initialised. The worker starts now, and imports and cuts its sections while this process
+    # sweeps the poses; leaving the block ends it, at once if this process failed
+    with _worker_threads():
+        pool = multiprocessing.get_context("spawn").Pool(1)
+    with pool:
+        pool.apply_async(prepare_verification, (config,))
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
         detail, result_sweep = cached_pose_sweep(config)
         pose = (result_sweep.worst.CD, result_sweep.worst.DG)
-        verified = pool.submit(cached_verification, config, pose)
+        verified = pool.apply_async(cached_verification, (config, pose))
         # the strength first: its plane models at the pose are the ones the worker's corner rows read
         # last, from the disk cache, instead of solving them a second time
         strength = cached_strength(config, result_sweep)
@@ -129,7 +130,7 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
             step(pictures_section(config)),
             step(fea_section(config, detail, result_sweep, kt, verdict)),
         ]
-        verified = verified.result()
+        verified = verified.get()
     for name, data in verified["fields"].items():
         write_atomic(out / "fields" / name, data)
     return sections + [step(convergence_section(config, CONVERGENCE_LEVELS, pose, verified, kt, frame_study))], verdict
