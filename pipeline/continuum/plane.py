@@ -209,6 +209,12 @@ def mesh_part(geometry: PlaneGeometry, h: float, corner_h: float | None = None) 
                         refinements=refinements)
 
 
+@lru_cache(maxsize=32)
+def part_mesh(design, part: str, h: float, corner_h: float | None = None) -> MeshTri:
+    """:func:`mesh_part` of the part's plane geometry, kept: a mesh study meshes ahead of its loads."""
+    return mesh_part(plane_geometry(design, part), h, corner_h)
+
+
 def part_model_loads(geometry: PlaneGeometry, loads):
     """fea.continuum load objects for one part's PartLoads (round-off loads left out)."""
     names = {h.name: h for h in geometry.holes}
@@ -238,7 +244,7 @@ def solve_part(design, geometry: PlaneGeometry, loads, material: IsotropicMateri
                corner_h: float | None = None):
     """Mesh at size h (the fillets as at ``corner_h``, default h) and solve; returns the PlaneStressResult."""
     def solve(unit_loads, unit_material):
-        return solve_plane_stress(mesh_part(geometry, h, corner_h), unit_material, geometry.thickness,
+        return solve_plane_stress(part_mesh(design, geometry.part, h, corner_h), unit_material, geometry.thickness,
                                   part_supports(geometry, design), part_model_loads(geometry, unit_loads))
 
     return solutions.solution("plane", (design, geometry.part, h, corner_h), loads, material, solve)

@@ -20,6 +20,7 @@ small imbalance (reported).
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 
@@ -59,6 +60,7 @@ def wall_tolerance(segments: int = SURFACE_SEGMENTS) -> float:
     return 1.0 / math.cos(math.pi / segments) - 1.0 + 0.01
 
 
+@lru_cache(maxsize=8)
 def mesh_solid(design, part: str, h: float, segments: int = SURFACE_SEGMENTS):
     """Tetrahedra of the part's exported surface (circles of ``segments``), max edge ~h (mm)."""
     surface = part_mesh(design, part, segments)

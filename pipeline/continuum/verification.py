@@ -124,6 +124,13 @@ def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: b
     return study, finest["result"]
 
 
+def plane_level_h(level: int) -> float:
+    """The 2D study's mesh size at ``level``. h is the size-field parameter: every local size (global,
+    at holes) scales with it, so the ratio is exactly PLANE_RATIO (Celik's (area / N)^(1/2) departs
+    from it on the coarsest level, where the 12-segment minimum of the small holes takes over)."""
+    return H_COARSE / PLANE_RATIO**level
+
+
 def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
     """Mesh study of the part's plane model at h = H_COARSE / PLANE_RATIO^k; returns (StudyResult, finest result,
     PlaneGeometry)."""
@@ -131,10 +138,7 @@ def plane_study(config, part: str, loads, stations, levels: int = 3, progress: b
     material = part_material(config)
 
     def solve_level(level: int):
-        # h is the size-field parameter: every local size (global, at holes) scales with it, so the
-        # ratio is exactly PLANE_RATIO (Celik's (area / N)^(1/2) departs from it on the coarsest
-        # level, where the 12-segment minimum of the small holes takes over)
-        h = H_COARSE / PLANE_RATIO**level
+        h = plane_level_h(level)
         return plane.solve_part(config.design, geometry, loads, material, h), h
 
     study, finest = _mesh_study(levels, solve_level, lambda r: measure_plane(r, geometry, loads, stations, bone),
@@ -205,15 +209,19 @@ def _width_averaged_von_mises(result, stations, parts, samples: int = 15) -> lis
     return [float(v) for v in result.von_mises(stress)]
 
 
-def prepare_verification(config) -> None:
+def prepare_verification(config, levels: int = 3) -> None:
     """What :func:`verification` needs that does not depend on the pose, computed ahead (in this
-    process's caches): the solid sections of the frame, its joint stops, the parts' plane geometry and
-    solids. The report runs it in its worker while the pose sweep finds the pose."""
+    process's caches): the solid sections of the frame, its joint stops, the meshes of the mesh
+    studies. The report runs it in its worker while the pose sweep finds the pose."""
     model_sections(config, as_printed=False)
     joint_stops_of(config)
+    solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
     for part in PART_NAMES:
-        plane.plane_geometry(config.design, part)
-        build_part(config.design, part)
+        for level in range(levels):
+            plane.part_mesh(config.design, part, plane_level_h(level))
+        if part in solid_parts:
+            for h, segments in zip(solid_levels(config.design, part), SOLID_LEVELS_SEGMENTS):
+                solid.mesh_solid(config.design, part, h, segments)
 
 
 def frame_station_stresses(design, model, frame_result, stations) -> dict:

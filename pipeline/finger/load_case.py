@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
+from functools import lru_cache
 
 import numpy as np
 
@@ -14,6 +15,7 @@ from linkfinger.fea.materials import material as table_material
 from linkfinger.fea.nonlinear import LINEAR_ROTATION_LIMIT, rotation_measure, solve_nonlinear
 from linkfinger.fea.solver import solve
 from linkfinger.fea.stress import max_von_mises, peak_von_mises_many
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.errors import AnalysisError
 from linkfinger.pipeline.finger.frame import FingerFrame, build_finger_frame
 from linkfinger.pipeline.modes.strength import member_allowable
@@ -121,8 +123,18 @@ def joint_stops_of(config) -> tuple:
     """The joint stops the frame models (``fea.joint_stops``): those found on the CAD."""
     if not config.fea.joint_stops:
         return ()
+    return _found_stops(config.design)
+
+
+@lru_cache(maxsize=16)
+def _found_stops(design) -> tuple:
+    # the CAD search (~0.6 s) on disk: the report's two processes both need it, at about the same time
+    return cache.cached("joint-stops", repr((design, STOP_SEARCH_DEG)), lambda: _search_stops(design))
+
+
+def _search_stops(design) -> tuple:
     try:
-        stops = joint_stops(config.design, search_deg=STOP_SEARCH_DEG)
+        stops = joint_stops(design, search_deg=STOP_SEARCH_DEG)
     except CadInputError:  # parts touching at a stroke end: print readiness reports it; no stop is modelled
         return ()
     return tuple(s for s in stops if s.found)

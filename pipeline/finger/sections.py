@@ -35,6 +35,7 @@ from linkfinger.cad import solids
 from linkfinger.cad.cutting import CutError, cut
 from linkfinger.fea.printed_sections import printed_section
 from linkfinger.fea.sections import Section, compound_section
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.errors import AnalysisError
 from linkfinger.pipeline.finger.frame import ARMS, BONES, TIP_PATCH, FingerSections, MemberMesh, Station
 
@@ -321,6 +322,13 @@ def _members(design, printed: tuple | None) -> dict:
 @lru_cache(maxsize=16)
 def _finger_sections(design, elements_per_bone: int, arm_elements: int, per_element: int,
                      printed: tuple | None) -> FingerSections:
+    # cut once per design and mesh (~0.5-1 s), on disk: the report's two processes both take them
+    return cache.cached("finger-sections", repr((design, elements_per_bone, arm_elements, per_element, printed)),
+                        lambda: _cut_sections(design, elements_per_bone, arm_elements, per_element, printed))
+
+
+def _cut_sections(design, elements_per_bone: int, arm_elements: int, per_element: int,
+                  printed: tuple | None) -> FingerSections:
     members = _members(design, printed)
     forced = {}
     for corner in corner_stations(design):

@@ -91,6 +91,24 @@ def _worker_threads():
                 os.environ[name] = value
 
 
+@contextmanager
+def _worker():
+    """One worker process. Spawned, not forked: the parent may already run MKL/OpenMP threads
+    (PARDISO), which a fork copies half-initialised. Left normally, the block waits for the worker's
+    tasks and lets it exit; left by an exception, it ends the worker at once."""
+    with _worker_threads():
+        pool = multiprocessing.get_context("spawn").Pool(1)
+    try:
+        yield pool
+    except BaseException:
+        pool.terminate()
+        raise
+    else:
+        pool.close()
+    finally:
+        pool.join()
+
+
 def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[Section], Verdict]:
     """Every section, in reading order, and the verdict; later sections reuse what earlier ones computed.
 
@@ -101,12 +119,8 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
         tick()
         return section
 
-    # spawn, not fork: the parent may already run MKL/OpenMP threads (PARDISO), which a fork copies
-    # half-initialised. The worker starts now, and imports and cuts its sections while this process
-    # sweeps the poses; leaving the block ends it, at once if this process failed
-    with _worker_threads():
-        pool = multiprocessing.get_context("spawn").Pool(1)
-    with pool:
+    # the worker starts now, and imports and cuts its sections while this process sweeps the poses
+    with _worker() as pool:
         pool.apply_async(prepare_verification, (config,))
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
