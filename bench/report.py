@@ -11,8 +11,10 @@ Run: python bench/report.py [runs]  (default 2). Targets: cold < 10 s and < 1 GB
    - loads x 0.8: every load of the paper's case 20 % smaller (tip, string, rubber loop; the other
      cases follow the tip), so the continuum models reuse their stored solutions, scaled;
    - --no-cache: as cold, bypassing the cache.
-   Peak memory is the largest sum of the resident memory of the command and its worker process,
-   sampled every 20 ms from /proc (Linux), or the largest child's ru_maxrss elsewhere.
+   Peak memory is the largest sum over the command and its children (the worker, the slicers) of
+   their proportional set size (PSS: private pages plus a share of the shared ones), sampled every
+   20 ms from /proc (Linux), or the largest child's ru_maxrss elsewhere. The sum of their resident
+   sizes is printed beside it: it counts the libraries both processes map (NumPy, SciPy, MKL) twice.
 2. The same work in this process, each section builder called directly in the order
    ``pipeline.report.build_sections`` calls them, with an empty cache; the import row is the cost of
    importing the report's modules.
@@ -38,8 +40,24 @@ TARGET_GB = 1.0
 SCALED_LOADS = ("loads.tip_N=16", "loads.string_N=8", "loads.rubber_N=4")
 
 
-def _tree_rss(root: int) -> int:
-    """Bytes resident in ``root`` and its descendants (Linux /proc)."""
+def _pss(pid: int) -> int | None:
+    """Proportional set size (bytes) of one process: its private pages plus its share of the pages it
+    shares (libraries, a forked child's copy of its parent), or None without /proc/PID/smaps_rollup."""
+    try:
+        with open(f"/proc/{pid}/smaps_rollup") as handle:
+            for line in handle:
+                if line.startswith("Pss:"):
+                    return int(line.split()[1]) * 1024
+    except OSError:
+        return None
+    return None
+
+
+def _tree_memory(root: int) -> tuple[int, int]:
+    """(PSS, RSS) summed over ``root`` and its descendants, in bytes (Linux /proc). The RSS sum
+    counts a shared page once per process that maps it (NumPy, SciPy and MKL in both processes, the
+    parent's pages in a just-forked slicer): more than the machine holds. PSS shares each page out,
+    so its sum is the tree's memory; without smaps_rollup the RSS is used for it."""
     parents, rss = {}, {}
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
@@ -58,33 +76,35 @@ def _tree_rss(root: int) -> int:
             if parent in tree and pid not in tree:
                 tree.add(pid)
                 grew = True
-    return sum(rss.get(pid, 0) for pid in tree)
+    pss = [(_pss(pid), rss.get(pid, 0)) for pid in tree]
+    return sum(r if p is None else p for p, r in pss), sum(r for _, r in pss)
 
 
-def run_report(cache_dir: str, extra: tuple[str, ...] = ()) -> tuple[float, float]:
-    """(wall s, peak GB) of one `linkfinger report` in a new process."""
+def run_report(cache_dir: str, extra: tuple[str, ...] = ()) -> tuple[float, float, float]:
+    """(wall s, peak PSS GB, peak RSS-sum GB) of one `linkfinger report` in a new process."""
     env = {**os.environ, "LINKFINGER_CACHE_DIR": cache_dir}
     env.pop("LINKFINGER_NO_CACHE", None)
     with tempfile.TemporaryDirectory() as out:
         command = ["linkfinger", "report", "--out", out, *extra]
         start = time.perf_counter()
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
-        peak = 0
+        peak_pss = peak_rss = 0
         proc = os.path.isdir("/proc")
         while process.poll() is None:
             if proc:
-                peak = max(peak, _tree_rss(process.pid))
+                pss, rss = _tree_memory(process.pid)
+                peak_pss, peak_rss = max(peak_pss, pss), max(peak_rss, rss)
             time.sleep(0.02)
         wall = time.perf_counter() - start
         stderr = process.stderr.read()
         if not proc:
             import resource
 
-            peak = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
+            peak_pss = peak_rss = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024
         # exit 1 is a FAIL verdict, but also a crash: only a written report counts
         if process.returncode not in (0, 1) or not (Path(out) / "report.html").is_file():
             raise SystemExit(f"{' '.join(command)} failed (exit {process.returncode}): {stderr.strip()}")
-    return wall, peak / 1e9
+    return wall, peak_pss / 1e9, peak_rss / 1e9
 
 
 def report_runs(runs: int) -> list[tuple[str, float, float]]:
@@ -149,13 +169,13 @@ def main(runs: int = 2) -> None:
     print(f"linkfinger report on the default design; load average {load:.2f} on {os.cpu_count()} cores")
     rows = report_runs(runs)
     print()
-    print(f"{'run':<36} {'time s':>8} {'peak GB':>8}")
-    print("-" * 54)
-    for label, wall, peak in rows:
-        print(f"{label:<36} {wall:8.2f} {peak:8.2f}")
-    cold = [w for label, w, _ in rows if label.startswith("cold")]
-    warm = [w for label, w, _ in rows if label.startswith("warm")]
-    peak = max(p for _, _, p in rows)
+    print(f"{'run':<36} {'time s':>8} {'peak GB':>8} {'RSS sum':>8}")
+    print("-" * 63)
+    for label, wall, peak, rss in rows:
+        print(f"{label:<36} {wall:8.2f} {peak:8.2f} {rss:8.2f}")
+    cold = [w for label, w, _, _ in rows if label.startswith("cold")]
+    warm = [w for label, w, _, _ in rows if label.startswith("warm")]
+    peak = max(p for _, _, p, _ in rows)
     print(f"{'cold median':<36} {statistics.median(cold):8.2f}   target < {TARGET_S:g} s: "
           f"{'PASS' if statistics.median(cold) < TARGET_S else 'MISS'}")
     ratio = statistics.median(warm) / statistics.median(cold)

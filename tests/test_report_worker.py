@@ -65,3 +65,33 @@ def test_constrained_solve_matches_a_dense_solve(solver):
     u, info = solve_constrained(K, f, np.array([0]), solver=solver)
     np.testing.assert_allclose(u, np.arange(n) * F / k, rtol=1e-10)
     assert info["n_free"] == n - 1
+
+
+def test_reactions_from_the_supported_rows_equal_the_full_residual():
+    # the reduced system keeps K's rows at the supports only: their residual must be K u - f's there
+    from skfem import MeshTri
+
+    from linkfinger.fea.continuum.assembly import assemble_stiffness
+    from linkfinger.fea.continuum.base import p2_basis, supported_system
+    from linkfinger.fea.continuum.materials import IsotropicMaterial
+
+    mesh = MeshTri.init_tensor(np.linspace(0, 10, 6), np.linspace(0, 2, 3))
+    basis = p2_basis(mesh)
+    K = assemble_stiffness(basis, IsotropicMaterial(1000.0, 0.3).plane_stress_matrix())
+    f = np.zeros(K.shape[0])
+    right = basis.get_dofs(lambda x: np.isclose(x[0], 10.0)).all()
+    f[2 * right + 1] = -1.0 / right.size  # 1 N down, spread over the free end
+    left = basis.get_dofs(lambda x: np.isclose(x[0], 0.0)).all()
+    supports = [("wall x", 2 * left), ("wall y", 2 * left + 1)]
+    u, reactions, _ = supported_system(basis, K, f, supports).solve()
+    residual = K @ u - f
+    assert reactions["wall y"] == pytest.approx((0.0, residual[2 * left + 1].sum()), abs=1e-12)
+    assert reactions["wall y"][1] == pytest.approx(1.0, rel=1e-9)  # it carries the whole load
+    assert reactions["wall x"] == pytest.approx((residual[2 * left].sum(), 0.0), abs=1e-12)
+
+
+@pytest.mark.skipif(not sys.platform.startswith("linux"), reason="glibc's malloc_trim")
+def test_free_memory_is_returnable_on_linux():
+    from linkfinger.fea.continuum.solve import _malloc_trim
+
+    assert _malloc_trim() is not None

@@ -24,7 +24,7 @@ from .recovery import (
     stress_at_points,
 )
 from .results import PeakStress, peak_in_disc, validate_components
-from .solve import solve_constrained
+from .solve import ReducedSystem, reduce_system
 
 _P2 = {MeshTri: ElementTriP2, MeshTet: ElementTetP2}
 
@@ -43,6 +43,56 @@ def vector_dofs(scalar_dofs: np.ndarray, components, dim: int, owner: str) -> np
     return (dim * np.asarray(scalar_dofs)[:, None] + np.array(comps)[None, :]).ravel()
 
 
+@dataclass
+class SupportedSystem:
+    """A model's K u = f under its supports, reduced (``ReducedSystem``), with K's rows at the
+    supported dofs for the reactions: K itself is not kept, so the caller can let it go before the
+    factorisation."""
+
+    system: ReducedSystem
+    supports: list[tuple[str, np.ndarray]]  # each support's dofs, whose residual is its reaction
+    rows: sp.csr_matrix  # K's rows at ``dofs``
+    dofs: np.ndarray  # every supported dof
+    f: np.ndarray  # f at ``dofs``
+    dim: int
+    n_dofs: int
+
+    def solve(self) -> tuple[np.ndarray, dict[str, tuple[float, ...]], dict]:
+        """(u, reactions, info), as :func:`solve_supported`."""
+        u, info = self.system.solve()
+        residual = np.zeros(self.n_dofs)  # support reaction forces (N) at the constrained dofs
+        residual[self.dofs] = self.rows @ u - self.f
+        reactions: dict[str, tuple[float, ...]] = {}
+        for name, dofs in self.supports:
+            r = np.zeros_like(residual)
+            r[dofs] = residual[dofs]
+            total = r.reshape(-1, self.dim).sum(axis=0)
+            old = reactions.get(name, (0.0,) * self.dim)
+            reactions[name] = tuple(float(a + b) for a, b in zip(old, total))
+        info["n_dofs"] = self.n_dofs
+        return u, reactions, info
+
+
+def supported_system(
+    basis: CellBasis,
+    K: sp.spmatrix,
+    f: np.ndarray,
+    supports: list[tuple[str, np.ndarray | sp.spmatrix]],
+    solver: str = "auto",
+) -> SupportedSystem:
+    """K u = f under named supports (see :func:`solve_supported`), ready to solve without K."""
+    rows = [sel for _, sel in supports if sp.issparse(sel)]
+    fixed = [sel for _, sel in supports if not sp.issparse(sel)]
+    C = sp.vstack(rows).tocsr() if rows else None
+    fixed_dofs = np.concatenate(fixed) if fixed else np.zeros(0, dtype=np.int64)
+    system = reduce_system(K, f, fixed_dofs, constraints=C, solver=solver, dof_coordinates=basis.doflocs)
+    dofs_of = [(name, np.unique(sp.csr_matrix(sel).indices) if sp.issparse(sel) else np.asarray(sel))
+               for name, sel in supports]
+    every = np.unique(np.concatenate([d for _, d in dofs_of])) if dofs_of else np.zeros(0, dtype=np.int64)
+    K = K.tocsr()
+    return SupportedSystem(system, dofs_of, K[every], every, f[every], basis.mesh.dim(), int(K.shape[0]))
+
+
 def solve_supported(
     basis: CellBasis,
     K: sp.spmatrix,
@@ -57,23 +107,7 @@ def solve_supported(
     residual K u - f over its dofs (a constraint's dofs are the columns its rows touch), in the
     order given; supports sharing a name add up.
     """
-    rows = [sel for _, sel in supports if sp.issparse(sel)]
-    fixed = [sel for _, sel in supports if not sp.issparse(sel)]
-    C = sp.vstack(rows).tocsr() if rows else None
-    fixed_dofs = np.concatenate(fixed) if fixed else np.zeros(0, dtype=np.int64)
-    u, info = solve_constrained(K, f, fixed_dofs, constraints=C, solver=solver, dof_coordinates=basis.doflocs)
-    residual = K @ u - f  # support reaction forces (N) at the constrained dofs
-    dim = basis.mesh.dim()
-    reactions: dict[str, tuple[float, ...]] = {}
-    for name, sel in supports:
-        dofs = np.unique(sp.csr_matrix(sel).indices) if sp.issparse(sel) else sel
-        r = np.zeros_like(residual)
-        r[dofs] = residual[dofs]
-        total = r.reshape(-1, dim).sum(axis=0)
-        old = reactions.get(name, (0.0,) * dim)
-        reactions[name] = tuple(float(a + b) for a, b in zip(old, total))
-    info["n_dofs"] = int(K.shape[0])
-    return u, reactions, info
+    return supported_system(basis, K, f, supports, solver).solve()
 
 
 @dataclass

@@ -9,8 +9,12 @@ aggregation) is offered for large unconstrained systems.
 
 from __future__ import annotations
 
+import ctypes
+import ctypes.util
 import importlib.util
 import time
+from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 import scipy.sparse as sp
@@ -45,9 +49,31 @@ def _symmetric_product(U: sp.csr_matrix, x: np.ndarray) -> np.ndarray:
     return U @ x + U.T @ x - U.diagonal() * x
 
 
+# Before a factorisation of at least this many equations the heap's free memory is given back to the
+# system. glibc keeps what NumPy freed (K and the reduction's temporaries, below its 32 MB mmap
+# threshold) for reuse, but MKL allocates its factor elsewhere: at the 3D study's finest level (88k
+# dofs) the freed 250 MB stayed resident under the factor, peak 717 MB; returned first, 644 MB.
+RETURN_FREE_MEMORY_ABOVE = 50_000
+
+
+@lru_cache(maxsize=1)
+def _malloc_trim():
+    """glibc's malloc_trim, or None (another C library)."""
+    name = ctypes.util.find_library("c")
+    try:
+        libc = ctypes.CDLL(name) if name else None
+    except OSError:
+        return None
+    return getattr(libc, "malloc_trim", None)
+
+
 def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool) -> np.ndarray:
     """Solve A x = b with PARDISO from A's upper triangle U (``_upper_with_diagonal``)."""
     from pypardiso.scipy_aliases import pypardiso_solver as pardiso
+
+    trim = _malloc_trim()
+    if trim is not None and U.shape[0] >= RETURN_FREE_MEMORY_ABOVE:
+        trim(0)
 
     # The shared instance is reused because each new PyPardisoSolver globs the
     # file system for libmkl_rt (~1.4 s). Symmetric storage (upper triangle):
@@ -97,6 +123,92 @@ def _amg(A: sp.csr_matrix, b: np.ndarray, rtol: float, near_nullspace: np.ndarra
     return x
 
 
+@dataclass
+class ReducedSystem:
+    """K u = f brought to its free dofs (and multipliers), ready to solve. It holds what the solve
+    needs and not K, so a caller can let K go before the factorisation (at the 3D study's finest
+    level, 88k dofs, K is 77 MB of the peak)."""
+
+    matrix: sp.csr_matrix  # the reduced matrix; its upper triangle, diagonal kept, for PARDISO
+    rhs: np.ndarray
+    free: np.ndarray
+    u: np.ndarray  # the prescribed values in place, zeros elsewhere
+    n_mult: int
+    solver: str  # 'pardiso', 'superlu' or 'amg'
+    near_nullspace: np.ndarray | None = None
+
+    def solve(self, rtol: float = 1e-10) -> tuple[np.ndarray, dict]:
+        """(u, info): info holds the solver's name, the free-dof count and the seconds."""
+        t0 = time.perf_counter()
+        if self.solver == "amg":
+            x = _amg(self.matrix, self.rhs, rtol, self.near_nullspace)
+            product = self.matrix @ x
+        elif self.solver == "pardiso":
+            x = _pardiso(self.matrix, self.rhs, definite=self.n_mult == 0)
+            product = _symmetric_product(self.matrix, x)
+        else:
+            x = _superlu(self.matrix, self.rhs)
+            product = self.matrix @ x
+        residual = np.linalg.norm(product - self.rhs) / max(np.linalg.norm(self.rhs), 1e-300)
+        if not np.all(np.isfinite(x)) or residual > 1e-6:
+            raise ContinuumSolveError(f"linear solve failed (relative residual {residual:.2e}): the model is "
+                                      "probably a mechanism, add supports")
+        u = self.u.copy()
+        u[self.free] = x[: self.free.size]
+        info = {"solver": self.solver, "n_free": int(self.free.size), "n_multipliers": self.n_mult,
+                "seconds": time.perf_counter() - t0}
+        return u, info
+
+
+def reduce_system(
+    K: sp.spmatrix,
+    f: np.ndarray,
+    fixed_dofs: np.ndarray,
+    fixed_values: np.ndarray | None = None,
+    constraints: sp.spmatrix | None = None,
+    solver: str = "auto",
+    dof_coordinates: np.ndarray | None = None,
+) -> ReducedSystem:
+    """K u = f with u[fixed_dofs] = fixed_values and constraints @ u = 0, reduced for ``solver``
+    (see :func:`solve_constrained`)."""
+    if solver not in SOLVERS:
+        raise InputError(f"solver={solver!r} is invalid: must be one of {SOLVERS}")
+    n = K.shape[0]
+    fixed_dofs = np.unique(np.asarray(fixed_dofs, dtype=np.int64))
+    if fixed_values is None:
+        fixed_values = np.zeros(fixed_dofs.size)
+    u = np.zeros(n)
+    u[fixed_dofs] = fixed_values
+    free = np.setdiff1d(np.arange(n), fixed_dofs)
+    K = K.tocsr()
+    rhs = f[free] - K[free][:, fixed_dofs] @ u[fixed_dofs]
+    A = K[free][:, free]
+    n_mult = 0
+    if constraints is not None and constraints.shape[0] > 0:
+        C = sp.csr_matrix(constraints)[:, free]
+        n_mult = C.shape[0]
+        if solver == "amg":
+            raise InputError("solver='amg' is invalid with constraints: use 'auto', 'pardiso' or 'superlu'")
+        A = sp.bmat([[A, C.T], [C, None]], format="csr")
+        rhs = np.concatenate([rhs, np.zeros(n_mult)])
+    A.eliminate_zeros()
+    if solver == "pardiso" and not _have("pypardiso"):
+        raise InputError("solver='pardiso' is unavailable: pypardiso is not installed (pip install pypardiso)")
+    if solver == "auto":
+        if _have("pypardiso"):
+            solver = "pardiso"
+        elif n_mult == 0 and A.shape[0] > AUTO_AMG_DOFS and _have("pyamg"):
+            solver = "amg"  # SuperLU fill-in makes large 3D systems take minutes
+        else:
+            solver = "superlu"
+    near_nullspace = None
+    if solver == "pardiso":
+        A = _upper_with_diagonal(A)  # PARDISO reads the upper triangle only
+    elif solver == "amg" and dof_coordinates is not None:
+        near_nullspace = rigid_body_modes(np.asarray(dof_coordinates, dtype=float))[free]
+    return ReducedSystem(A, rhs, free, u, n_mult, solver, near_nullspace)
+
+
 def solve_constrained(
     K: sp.spmatrix,
     f: np.ndarray,
@@ -113,51 +225,4 @@ def solve_constrained(
 
     Returns (u, info) where info holds solver name, free-dof count and seconds.
     """
-    if solver not in SOLVERS:
-        raise InputError(f"solver={solver!r} is invalid: must be one of {SOLVERS}")
-    n = K.shape[0]
-    fixed_dofs = np.unique(np.asarray(fixed_dofs, dtype=np.int64))
-    if fixed_values is None:
-        fixed_values = np.zeros(fixed_dofs.size)
-    u = np.zeros(n)
-    u[fixed_dofs] = fixed_values
-    free = np.setdiff1d(np.arange(n), fixed_dofs)
-    K = K.tocsr()
-    rhs = f[free] - K[free][:, fixed_dofs] @ u[fixed_dofs]
-    A = K[free][:, free]
-    t0 = time.perf_counter()
-    n_mult = 0
-    if constraints is not None and constraints.shape[0] > 0:
-        C = sp.csr_matrix(constraints)[:, free]
-        n_mult = C.shape[0]
-        if solver == "amg":
-            raise InputError("solver='amg' is invalid with constraints: use 'auto', 'pardiso' or 'superlu'")
-        A = sp.bmat([[A, C.T], [C, None]], format="csr")
-        rhs = np.concatenate([rhs, np.zeros(n_mult)])
-    A.eliminate_zeros()
-    if solver == "auto" and not _have("pypardiso") and n_mult == 0 and A.shape[0] > AUTO_AMG_DOFS and _have("pyamg"):
-        solver = "amg"  # SuperLU fill-in makes large 3D systems take minutes
-    if solver == "pardiso" and not _have("pypardiso"):
-        raise InputError("solver='pardiso' is unavailable: pypardiso is not installed (pip install pypardiso)")
-    if solver == "amg":
-        B = None if dof_coordinates is None else rigid_body_modes(np.asarray(dof_coordinates, dtype=float))[free]
-        x = _amg(A, rhs, rtol, B)
-        residual = np.linalg.norm(A @ x - rhs)
-    elif solver in ("auto", "pardiso") and _have("pypardiso"):
-        # PARDISO reads the upper triangle only: the whole matrix is let go before the factorisation
-        # (77 MB of the peak at the 3D study's finest level, 88k dofs)
-        A = _upper_with_diagonal(A)
-        x = _pardiso(A, rhs, definite=n_mult == 0)
-        residual = np.linalg.norm(_symmetric_product(A, x) - rhs)
-    else:
-        x = _superlu(A, rhs)
-        residual = np.linalg.norm(A @ x - rhs)
-    residual /= max(np.linalg.norm(rhs), 1e-300)
-    if not np.all(np.isfinite(x)) or residual > 1e-6:
-        raise ContinuumSolveError(
-            f"linear solve failed (relative residual {residual:.2e}): the model is probably a mechanism, add supports"
-        )
-    u[free] = x[: free.size]
-    used = solver if solver != "auto" else ("pardiso" if _have("pypardiso") else "superlu")
-    info = {"solver": used, "n_free": int(free.size), "n_multipliers": n_mult, "seconds": time.perf_counter() - t0}
-    return u, info
+    return reduce_system(K, f, fixed_dofs, fixed_values, constraints, solver, dof_coordinates).solve(rtol)
