@@ -14,7 +14,7 @@ import pytest
 import scipy.sparse as sp
 
 from linkfinger.fea.continuum.solve import _symmetric_product, _upper_with_diagonal, solve_constrained
-from linkfinger.pipeline.report.document import THREAD_VARIABLES, _worker_threads
+from linkfinger.pipeline.continuum.worker import THREAD_VARIABLES, worker_threads
 
 
 def _environment(names):
@@ -28,7 +28,7 @@ def test_worker_gets_half_the_cores_and_the_parent_environment_is_restored(monke
     before = _environment(THREAD_VARIABLES)
     expected = str(max(1, (os.cpu_count() or 2) // 2))
     with ProcessPoolExecutor(max_workers=1, mp_context=multiprocessing.get_context("spawn")) as pool:
-        with _worker_threads():
+        with worker_threads():
             seen = pool.submit(_environment, THREAD_VARIABLES)
         assert _environment(THREAD_VARIABLES) == before
         child = seen.result()
@@ -95,3 +95,42 @@ def test_free_memory_is_returnable_on_linux():
     from linkfinger.fea.continuum.solve import _malloc_trim
 
     assert _malloc_trim() is not None
+
+
+def test_a_report_failing_while_its_worker_works_ends_with_one_clean_line(tmp_path):
+    # the worker is still preparing when the sweep fails: it is ended, and nothing else is printed
+    # (no traceback, no warning of a semaphore left behind by the killed process)
+    code = ("import sys\n"
+            "from linkfinger.pipeline.errors import AnalysisError\n"
+            "from linkfinger.pipeline.report import document\n"
+            "def broken(config):\n"
+            "    raise AnalysisError('the sweep broke')\n"
+            "document.cached_pose_sweep = broken\n"
+            "from linkfinger.pipeline.cli.main import main\n"
+            "sys.exit(main(['report', '--out', sys.argv[1]]))\n")
+    out = tmp_path / "report"
+    env = {**os.environ, "LINKFINGER_CACHE_DIR": str(tmp_path / "cache")}
+    run = subprocess.run([sys.executable, "-c", code, str(out)], capture_output=True, text=True, env=env,
+                         timeout=300)
+    assert run.returncode == 2
+    assert run.stderr.strip() == "linkfinger: error: the sweep broke"
+    assert list(out.rglob("*")) == []
+
+
+def test_the_workers_error_is_raised_in_the_report_process():
+    from linkfinger.pipeline.continuum.worker import verification_worker
+
+    with pytest.raises(AttributeError, match="no attribute"):
+        with verification_worker("not a configuration") as worker:
+            worker.verify((40.0, 39.5))
+            worker.result()
+
+
+def test_a_worker_that_dies_is_an_analysis_error():
+    from linkfinger.pipeline.continuum.worker import verification_worker
+    from linkfinger.pipeline.errors import AnalysisError
+
+    with pytest.raises(AnalysisError, match="ended without a result"):
+        with verification_worker("not a configuration") as worker:
+            worker._process.kill()
+            worker.result()

@@ -58,7 +58,7 @@ class SupportedSystem:
     n_dofs: int
 
     def solve(self) -> tuple[np.ndarray, dict[str, tuple[float, ...]], dict]:
-        """(u, reactions, info), as :func:`solve_supported`."""
+        """(u, reactions, info), see :func:`supported_system`."""
         u, info = self.system.solve()
         residual = np.zeros(self.n_dofs)  # support reaction forces (N) at the constrained dofs
         residual[self.dofs] = self.rows @ u - self.f
@@ -80,7 +80,13 @@ def supported_system(
     supports: list[tuple[str, np.ndarray | sp.spmatrix]],
     solver: str = "auto",
 ) -> SupportedSystem:
-    """K u = f under named supports (see :func:`solve_supported`), ready to solve without K."""
+    """K u = f under named supports, ready to solve (``.solve()``) without K: each support is an
+    array of vector dofs held at zero, or sparse constraint rows C (u satisfies C u = 0).
+
+    The solve returns (u, reactions, info): each support's reaction is the sum, per component, of the
+    residual K u - f over its dofs (a constraint's dofs are the columns its rows touch), in the
+    order given; supports sharing a name add up.
+    """
     rows = [sel for _, sel in supports if sp.issparse(sel)]
     fixed = [sel for _, sel in supports if not sp.issparse(sel)]
     C = sp.vstack(rows).tocsr() if rows else None
@@ -91,23 +97,6 @@ def supported_system(
     every = np.unique(np.concatenate([d for _, d in dofs_of])) if dofs_of else np.zeros(0, dtype=np.int64)
     K = K.tocsr()
     return SupportedSystem(system, dofs_of, K[every], every, f[every], basis.mesh.dim(), int(K.shape[0]))
-
-
-def solve_supported(
-    basis: CellBasis,
-    K: sp.spmatrix,
-    f: np.ndarray,
-    supports: list[tuple[str, np.ndarray | sp.spmatrix]],
-    solver: str = "auto",
-) -> tuple[np.ndarray, dict[str, tuple[float, ...]], dict]:
-    """Solve K u = f under named supports: an array of vector dofs held at zero, or sparse
-    constraint rows C (u satisfies C u = 0).
-
-    Returns (u, reactions, info): each support's reaction is the sum, per component, of the
-    residual K u - f over its dofs (a constraint's dofs are the columns its rows touch), in the
-    order given; supports sharing a name add up.
-    """
-    return supported_system(basis, K, f, supports, solver).solve()
 
 
 @dataclass

@@ -17,7 +17,7 @@ from skfem import CellBasis, MeshTri
 from ..errors import InputError
 from . import boundary2d as bd
 from .assembly import assemble_stiffness
-from .base import ContinuumResult, p2_basis, solve_supported, vector_dofs
+from .base import ContinuumResult, p2_basis, supported_system, vector_dofs
 from .materials import IsotropicMaterial, von_mises_plane_stress
 from .recovery import quadrature_stress
 
@@ -209,6 +209,6 @@ def solve_plane_stress(
             labelled.append((s.name, bd.pin_constraint_rows(basis, s.center, s.radius, direction)))
         else:
             labelled.append((s.name, _support_dofs(basis, s)))
-    u, reactions, info = solve_supported(basis, K, f, labelled, solver)
+    u, reactions, info = supported_system(basis, K, f, labelled, solver).solve()
     return PlaneStressResult(basis=basis, material=material, u=u, reactions=reactions, solver_info=info,
                              thickness=float(thickness))

@@ -327,8 +327,8 @@ def continuum_verification(config, pose=None, levels: int = 3, solid_parts=("pro
         bone = (frame_sag["x_mm"], config.design.parts.width)
         geometry = plane.plane_geometry(config.design, part)
         solid_peaks, solid_q = {}, {}
-        # the 3D study first: its finest solve (the largest memory of the report) then runs with no
-        # other model held
+        # the 3D study before the part's 2D one: its finest solve, the report's largest memory, then
+        # runs with no other model held (the proximal, its part, comes first)
         if part in solid_parts:
             study3, res3 = solid_study(config, part, loads[part], stations, progress=progress, bone=bone)
             solid_q = {q.name: q for q in study3.quantities}

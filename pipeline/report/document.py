@@ -4,11 +4,9 @@ from __future__ import annotations
 
 import datetime
 import json
-import multiprocessing
 import os
 import shutil
 import tempfile
-from contextlib import contextmanager
 from importlib import metadata
 from pathlib import Path
 
@@ -16,7 +14,7 @@ from linkfinger.pipeline import cache
 from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
 from linkfinger.pipeline.continuum.corner_verification import step_studies
-from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
+from linkfinger.pipeline.continuum.worker import verification_worker
 from linkfinger.pipeline.finger.convergence import frame_convergence
 from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
@@ -68,47 +66,6 @@ def provenance(config: Config) -> dict:
     }
 
 
-# the thread-count variables of the worker's numerical libraries (MKL for PARDISO, OpenBLAS, OpenMP)
-THREAD_VARIABLES = ("MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
-
-
-@contextmanager
-def _worker_threads():
-    """While the worker process starts: its libraries get half the cores (unless the user set their
-    thread counts). Each would start one thread per core, and beside this busy process they would
-    oversubscribe the machine: on 2 cores the cold report took 1.8 s longer."""
-    threads = str(max(1, (os.cpu_count() or 2) // 2))
-    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    for name in THREAD_VARIABLES:
-        os.environ.setdefault(name, threads)
-    try:
-        yield
-    finally:
-        for name, value in saved.items():
-            if value is None:
-                os.environ.pop(name, None)
-            else:
-                os.environ[name] = value
-
-
-@contextmanager
-def _worker():
-    """One worker process. Spawned, not forked: the parent may already run MKL/OpenMP threads
-    (PARDISO), which a fork copies half-initialised. Left normally, the block waits for the worker's
-    tasks and lets it exit; left by an exception, it ends the worker at once."""
-    with _worker_threads():
-        pool = multiprocessing.get_context("spawn").Pool(1)
-    try:
-        yield pool
-    except BaseException:
-        pool.terminate()
-        raise
-    else:
-        pool.close()
-    finally:
-        pool.join()
-
-
 def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[Section], Verdict]:
     """Every section, in reading order, and the verdict; later sections reuse what earlier ones computed.
 
@@ -119,14 +76,14 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
         tick()
         return section
 
-    # the worker starts now, and imports and cuts its sections while this process sweeps the poses
-    with _worker() as pool:
-        pool.apply_async(prepare_verification, (config,))
+    # the worker starts now: it imports, cuts its sections and meshes its models while this process
+    # sweeps the poses
+    with verification_worker(config) as worker:
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
         detail, result_sweep = cached_pose_sweep(config)
         pose = (result_sweep.worst.CD, result_sweep.worst.DG)
-        verified = pool.apply_async(cached_verification, (config, pose))
+        worker.verify(pose)
         # the strength first: its plane models at the pose are the ones the worker's corner rows read
         # last, from the disk cache, instead of solving them a second time
         strength = cached_strength(config, result_sweep)
@@ -144,7 +101,7 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
             step(pictures_section(config)),
             step(fea_section(config, detail, result_sweep, kt, verdict)),
         ]
-        verified = verified.get()
+        verified = worker.result()
     for name, data in verified["fields"].items():
         write_atomic(out / "fields" / name, data)
     return sections + [step(convergence_section(config, CONVERGENCE_LEVELS, pose, verified, kt, frame_study))], verdict

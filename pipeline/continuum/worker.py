@@ -1,0 +1,112 @@
+"""The continuum verification in a second process, while the report builds everything else.
+
+The worker is started before the pose sweep: it imports, and computes what does not depend on the
+pose (``verification.prepare_verification``), while the sweep finds the pose; then it verifies there
+and sends the result back. It is a plain process and a pipe, so that a report that fails can end it
+at once (a terminated multiprocessing Pool waits for, or warns of, what its workers held).
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import threading
+from contextlib import contextmanager
+
+from tqdm import tqdm
+
+from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
+from linkfinger.pipeline.errors import AnalysisError
+
+# the thread-count variables of the worker's numerical libraries (MKL for PARDISO, OpenBLAS, OpenMP)
+THREAD_VARIABLES = ("MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
+
+
+@contextmanager
+def worker_threads():
+    """While the worker process starts: its libraries get half the cores (unless the user set their
+    thread counts). Each would start one thread per core, and beside the busy report process they
+    would oversubscribe the machine: on 2 cores the cold report took 1.8 s longer."""
+    threads = str(max(1, (os.cpu_count() or 2) // 2))
+    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
+    for name in THREAD_VARIABLES:
+        os.environ.setdefault(name, threads)
+    try:
+        yield
+    finally:
+        for name, value in saved.items():
+            if value is None:
+                os.environ.pop(name, None)
+            else:
+                os.environ[name] = value
+
+
+def _serve(config, connection) -> None:
+    """The worker: prepare, wait for the pose, send ("ok", verification) or ("error", exception)."""
+    # tqdm's default lock (its bars are created, switched off, in the mesh studies) is a
+    # multiprocessing semaphore: killed (the report failed), the worker would leave it registered,
+    # and Python would warn of a leaked semaphore at exit. This process has one thread.
+    tqdm.set_lock(threading.RLock())
+    try:
+        prepare_verification(config)
+        pose = connection.recv()
+        reply = ("ok", cached_verification(config, pose))
+    except Exception as error:  # reported by the report process, as if raised there
+        reply = ("error", error)
+    try:
+        connection.send(reply)
+    except Exception as error:  # an exception that does not pickle
+        connection.send(("error", AnalysisError(f"continuum verification failed: {error!r}")))
+
+
+class VerificationWorker:
+    """The parent's side: :meth:`verify` sends the pose, :meth:`result` waits for the verification."""
+
+    def __init__(self, config):
+        # spawned, not forked: the parent may already run MKL/OpenMP threads (PARDISO), which a fork
+        # copies half-initialised
+        context = multiprocessing.get_context("spawn")
+        self._connection, child = context.Pipe()
+        with worker_threads():
+            self._process = context.Process(target=_serve, args=(config, child), daemon=True,
+                                            name="linkfinger continuum verification")
+            self._process.start()
+        child.close()
+
+    def verify(self, pose) -> None:
+        try:
+            self._connection.send(tuple(float(v) for v in pose))
+        except OSError:  # the worker has already failed and exited: result() says why
+            pass
+
+    def result(self) -> dict:
+        try:
+            status, value = self._connection.recv()
+        except EOFError:
+            self._process.join()
+            raise AnalysisError(f"the continuum verification's process ended without a result (exit code "
+                                f"{self._process.exitcode}; out of memory?)") from None
+        if status == "error":
+            raise value
+        return value
+
+    def stop(self, wait: float) -> None:
+        """End the worker: let it exit for up to ``wait`` s, then kill it."""
+        self._process.join(timeout=wait)
+        if self._process.is_alive():
+            self._process.kill()
+            self._process.join()
+        self._connection.close()
+
+
+@contextmanager
+def verification_worker(config):
+    """A started :class:`VerificationWorker`, ended when the block is left: at once if the block
+    failed, else once it has exited (it has sent its result)."""
+    worker = VerificationWorker(config)
+    try:
+        yield worker
+    except BaseException:
+        worker.stop(wait=0.0)
+        raise
+    worker.stop(wait=10.0)
