@@ -39,7 +39,8 @@ def _common(parser: argparse.ArgumentParser, out: bool = False, json_flag: bool 
         help="override one parameter, e.g. --set linkage.AB=42 (repeatable)",
     )
     parser.add_argument("--no-cache", action="store_true",
-                        help="neither read nor write the cache of continuum solutions (see README, Cache)")
+                        help="neither read nor write the cache of analyses: continuum solutions, sweeps, "
+                             "strength and print-readiness results (see README, Cache)")
     if json_flag:
         parser.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
     if out:
@@ -336,10 +337,14 @@ def cmd_frame(args) -> int:
 
 
 def cmd_report(args) -> int:
-    from linkfinger.pipeline.report.document import write_report
+    from linkfinger.pipeline.continuum.worker import verification_worker
 
     config = load_config(args.config, args.overrides)
-    document = write_report(config, args.out)
+    # the continuum verification's process starts first: its imports overlap the report's
+    with verification_worker(config) as worker:
+        from linkfinger.pipeline.report.document import write_report
+
+        document = write_report(config, args.out, worker=worker)
     out = Path(args.out)
     print(f"report written to {out / 'report.html'} (also report.md and report.json)")
     for line in document["verdict"]["lines"]:

@@ -15,7 +15,6 @@ from contextlib import contextmanager
 
 from tqdm import tqdm
 
-from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
 from linkfinger.pipeline.errors import AnalysisError
 
 # the thread-count variables of the worker's numerical libraries (MKL for PARDISO, OpenBLAS, OpenMP)
@@ -48,6 +47,9 @@ def _serve(config, connection) -> None:
     # and Python would warn of a leaked semaphore at exit. This process has one thread.
     tqdm.set_lock(threading.RLock())
     try:
+        # imported here, not by the parent: `linkfinger report` starts the worker before its own imports
+        from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
+
         prepare_verification(config)
         pose = connection.recv()
         reply = ("ok", cached_verification(config, pose))

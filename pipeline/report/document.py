@@ -7,6 +7,7 @@ import json
 import os
 import shutil
 import tempfile
+from contextlib import nullcontext
 from importlib import metadata
 from pathlib import Path
 
@@ -66,11 +67,12 @@ def provenance(config: Config) -> dict:
     }
 
 
-def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[Section], Verdict]:
+def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) -> tuple[list[Section], Verdict]:
     """Every section, in reading order, and the verdict; later sections reuse what earlier ones computed.
 
     The continuum verification (the slowest part) runs in a second process while the other
-    sections are built. ``tick`` is called after each section (progress).
+    sections are built: ``worker``, a started ``VerificationWorker`` of ``config`` (default: one
+    started here). ``tick`` is called after each section (progress).
     """
     def step(section):
         tick()
@@ -78,7 +80,7 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
 
     # the worker starts now: it imports, cuts its sections and meshes its models while this process
     # sweeps the poses
-    with verification_worker(config) as worker:
+    with verification_worker(config) if worker is None else nullcontext(worker) as worker:
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
         detail, result_sweep = cached_pose_sweep(config)
@@ -107,16 +109,17 @@ def build_sections(config: Config, out: Path, tick=lambda: None) -> tuple[list[S
     return sections + [step(convergence_section(config, CONVERGENCE_LEVELS, pose, verified, kt, frame_study))], verdict
 
 
-def write_report(config: Config, out: str | Path, progress: bool = True) -> dict:
+def write_report(config: Config, out: str | Path, progress: bool = True, worker=None) -> dict:
     """Write report.html, report.md, report.json, figures/, fields/ and parts/ under ``out``; return the JSON.
 
     Everything is built in a staging folder inside ``out`` and moved into place only once the whole
     report exists, so a failure leaves ``out`` as it was (never a report with missing pieces).
+    ``worker``: see :func:`build_sections`.
     """
     out = prepare_directory(out)
     stage = Path(tempfile.mkdtemp(prefix=".report-", dir=out))
     try:
-        document = _write_report(config, stage, progress)
+        document = _write_report(config, stage, progress, worker)
         for path in sorted(p for p in stage.rglob("*") if p.is_file()):
             target = out / path.relative_to(stage)
             prepare_directory(target.parent, what="output directory")
@@ -126,9 +129,9 @@ def write_report(config: Config, out: str | Path, progress: bool = True) -> dict
     return document
 
 
-def _write_report(config: Config, out: Path, progress: bool) -> dict:
+def _write_report(config: Config, out: Path, progress: bool, worker=None) -> dict:
     with progress_bar("report sections", 7, quiet=not progress) as tick:
-        sections, verdict = build_sections(config, out, tick)
+        sections, verdict = build_sections(config, out, tick, worker)
     if verdict.marginal:  # failing or marginal: say what to change (README "What to change")
         verdict = verdict.with_advice(advise(config, verdict, progress=progress))
     prov = provenance(config)
