@@ -134,3 +134,21 @@ def test_a_worker_that_dies_is_an_analysis_error():
         with verification_worker("not a configuration") as worker:
             worker._process.kill()
             worker.result()
+
+
+def test_preparing_stops_once_the_pose_is_known():
+    from linkfinger.pipeline.config.loader import load_config
+    from linkfinger.pipeline.continuum import plane, solid
+    from linkfinger.pipeline.continuum.verification import prepare_verification
+
+    config = load_config(None, ["linkage.AB=41"])  # a design no other test meshed in this process
+    # meshes made: the caches' misses (a new design misses every time)
+    sizes = lambda: (plane.part_mesh.cache_info().misses, solid.mesh_solid.cache_info().misses)  # noqa: E731
+    before = sizes()
+    prepare_verification(config, stop=lambda: True)
+    assert sizes() == before
+    asked = []
+    prepare_verification(config, stop=lambda: asked.append(1) and False)
+    # the solid sections, the joint stops, 3 parts x 3 plane levels, the proximal's 3 solid levels
+    assert len(asked) == 2 + 9 + 3
+    assert sizes() == (before[0] + 9, before[1] + 3)

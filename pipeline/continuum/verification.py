@@ -21,6 +21,7 @@ The gate's hole safety factor from these Kt is ``hole_kt``'s, its corner Kt ``co
 from __future__ import annotations
 
 import math
+from functools import partial
 from pathlib import Path
 
 import numpy as np
@@ -209,19 +210,23 @@ def _width_averaged_von_mises(result, stations, parts, samples: int = 15) -> lis
     return [float(v) for v in result.von_mises(stress)]
 
 
-def prepare_verification(config, levels: int = 3) -> None:
+def prepare_verification(config, levels: int = 3, stop=lambda: False) -> None:
     """What :func:`verification` needs that does not depend on the pose, computed ahead (in this
     process's caches): the solid sections of the frame, its joint stops, the meshes of the mesh
-    studies. The report runs it in its worker while the pose sweep finds the pose."""
-    model_sections(config, as_printed=False)
-    joint_stops_of(config)
+    studies. The report runs it in its worker while the pose sweep finds the pose; ``stop()`` is asked
+    between the steps, true once the pose is known (the rest is then computed where it is needed, or
+    not at all when the verification is read from the cache)."""
+    steps = [partial(model_sections, config, as_printed=False), partial(joint_stops_of, config)]
     solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
     for part in PART_NAMES:
-        for level in range(levels):
-            plane.part_mesh(config.design, part, plane_level_h(level))
+        steps += [partial(plane.part_mesh, config.design, part, plane_level_h(level)) for level in range(levels)]
         if part in solid_parts:
-            for h, segments in zip(solid_levels(config.design, part), SOLID_LEVELS_SEGMENTS):
-                solid.mesh_solid(config.design, part, h, segments)
+            steps += [partial(solid.mesh_solid, config.design, part, h, n)
+                      for h, n in zip(solid_levels(config.design, part), SOLID_LEVELS_SEGMENTS)]
+    for step in steps:
+        if stop():
+            return
+        step()
 
 
 def frame_station_stresses(design, model, frame_result, stations) -> dict:

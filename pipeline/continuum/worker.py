@@ -11,7 +11,7 @@ from __future__ import annotations
 import multiprocessing
 import os
 import threading
-from contextlib import contextmanager
+from contextlib import contextmanager, suppress
 
 from tqdm import tqdm
 
@@ -50,15 +50,18 @@ def _serve(config, connection) -> None:
         # imported here, not by the parent: `linkfinger report` starts the worker before its own imports
         from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
 
-        prepare_verification(config)
+        prepare_verification(config, stop=connection.poll)  # until the pose arrives
         pose = connection.recv()
         reply = ("ok", cached_verification(config, pose))
     except Exception as error:  # reported by the report process, as if raised there
         reply = ("error", error)
     try:
         connection.send(reply)
+    except OSError:  # the report process has gone: nobody to tell
+        return
     except Exception as error:  # an exception that does not pickle
-        connection.send(("error", AnalysisError(f"continuum verification failed: {error!r}")))
+        with suppress(OSError):
+            connection.send(("error", AnalysisError(f"continuum verification failed: {error!r}")))
 
 
 class VerificationWorker:
