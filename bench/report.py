@@ -1,7 +1,10 @@
 """Time `linkfinger report` on the default design, cold and warm, with its peak memory; then where the
 time goes, section by section.
 
-Run: python bench/report.py [runs]  (default 2). Targets: cold < 10 s and < 1 GB peak.
+Run: python bench/report.py [runs] [--against PYTHON]  (default 2 runs). Targets: cold < 10 s and
+< 1 GB peak. ``--against`` names the interpreter of another installation (e.g. a previous version in
+its own virtual environment): each run is then made with both, alternating, and the ratios of the
+medians are printed (on these noisy machines, the comparison to trust).
 
 1. `linkfinger report --out <tmp>` in a new process each run (interpreter start, imports and every
    computation included: what a user waits for):
@@ -80,12 +83,17 @@ def _tree_memory(root: int) -> tuple[int, int]:
     return sum(r if p is None else p for p, r in pss), sum(r for _, r in pss)
 
 
-def run_report(cache_dir: str, extra: tuple[str, ...] = ()) -> tuple[float, float, float]:
-    """(wall s, peak PSS GB, peak RSS-sum GB) of one `linkfinger report` in a new process."""
+LAUNCH = "import sys; from linkfinger.pipeline.cli.main import main; sys.exit(main(sys.argv[1:]))"
+
+
+def run_report(cache_dir: str, extra: tuple[str, ...] = (), python: str | None = None) -> tuple[float, float, float]:
+    """(wall s, peak PSS GB, peak RSS-sum GB) of one `linkfinger report` in a new process (the
+    installed command, or the linkfinger of the interpreter ``python``)."""
     env = {**os.environ, "LINKFINGER_CACHE_DIR": cache_dir}
     env.pop("LINKFINGER_NO_CACHE", None)
     with tempfile.TemporaryDirectory() as out:
-        command = ["linkfinger", "report", "--out", out, *extra]
+        start_command = ["linkfinger"] if python is None else [python, "-c", LAUNCH]
+        command = [*start_command, "report", "--out", out, *extra]
         start = time.perf_counter()
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
         peak_pss = peak_rss = 0
@@ -107,16 +115,25 @@ def run_report(cache_dir: str, extra: tuple[str, ...] = ()) -> tuple[float, floa
     return wall, peak_pss / 1e9, peak_rss / 1e9
 
 
-def report_runs(runs: int) -> list[tuple[str, float, float]]:
-    rows = []
-    for i in range(1, runs + 1):
-        with tempfile.TemporaryDirectory(prefix="linkfinger-bench-cache-") as cache_dir:
-            rows.append((f"cold {i} (empty cache)", *run_report(cache_dir)))
-            rows.append((f"warm {i} (same design)", *run_report(cache_dir)))
-            sets = tuple(a for item in SCALED_LOADS for a in ("--set", item))
-            rows.append((f"loads x 0.8 {i} (after cold {i})", *run_report(cache_dir, sets)))
-            rows.append((f"--no-cache {i}", *run_report(cache_dir, ("--no-cache",))))
-    return rows
+def report_round(i: int, python: str | None = None) -> list[tuple[str, float, float, float]]:
+    with tempfile.TemporaryDirectory(prefix="linkfinger-bench-cache-") as cache_dir:
+        sets = tuple(a for item in SCALED_LOADS for a in ("--set", item))
+        return [(f"cold {i} (empty cache)", *run_report(cache_dir, python=python)),
+                (f"warm {i} (same design)", *run_report(cache_dir, python=python)),
+                (f"loads x 0.8 {i} (after cold {i})", *run_report(cache_dir, sets, python)),
+                (f"--no-cache {i}", *run_report(cache_dir, ("--no-cache",), python))]
+
+
+def _print_runs(title: str, rows) -> None:
+    print()
+    print(f"{title:<36} {'time s':>8} {'peak GB':>8} {'RSS sum':>8}")
+    print("-" * 63)
+    for label, wall, peak, rss in rows:
+        print(f"{label:<36} {wall:8.2f} {peak:8.2f} {rss:8.2f}")
+
+
+def _median(rows, kind: str, column: int = 1) -> float:
+    return statistics.median(r[column] for r in rows if r[0].startswith(kind))
 
 
 def section_breakdown() -> list[tuple[str, float]]:
@@ -164,24 +181,28 @@ def section_breakdown() -> list[tuple[str, float]]:
     return rows
 
 
-def main(runs: int = 2) -> None:
+def main(runs: int = 2, against: str | None = None) -> None:
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
     print(f"linkfinger report on the default design; load average {load:.2f} on {os.cpu_count()} cores")
-    rows = report_runs(runs)
-    print()
-    print(f"{'run':<36} {'time s':>8} {'peak GB':>8} {'RSS sum':>8}")
-    print("-" * 63)
-    for label, wall, peak, rss in rows:
-        print(f"{label:<36} {wall:8.2f} {peak:8.2f} {rss:8.2f}")
-    cold = [w for label, w, _, _ in rows if label.startswith("cold")]
-    warm = [w for label, w, _, _ in rows if label.startswith("warm")]
+    rows, peer = [], []
+    for i in range(1, runs + 1):
+        rows += report_round(i)
+        if against:
+            peer += report_round(i, against)
+    _print_runs("run", rows)
+    cold, warm = _median(rows, "cold"), _median(rows, "warm")
     peak = max(p for _, _, p, _ in rows)
-    print(f"{'cold median':<36} {statistics.median(cold):8.2f}   target < {TARGET_S:g} s: "
-          f"{'PASS' if statistics.median(cold) < TARGET_S else 'MISS'}")
-    ratio = statistics.median(warm) / statistics.median(cold)
-    print(f"{'warm median':<36} {statistics.median(warm):8.2f}   warm / cold {ratio:.2f}")
+    print(f"{'cold median':<36} {cold:8.2f}   target < {TARGET_S:g} s: {'PASS' if cold < TARGET_S else 'MISS'}")
+    print(f"{'warm median':<36} {warm:8.2f}   warm / cold {warm / cold:.2f}")
     verdict = "PASS" if peak < TARGET_GB else "MISS"
     print(f"{'largest peak':<36} {'':8} {peak:8.2f}   target < {TARGET_GB:g} GB: {verdict}")
+    if against:
+        _print_runs(f"run with {against}", peer)
+        print()
+        print(f"{'this / the other, medians':<36} {'time':>8} {'peak':>8}")
+        for kind in ("cold", "warm", "loads", "--no-cache"):
+            print(f"{kind:<36} {_median(rows, kind) / _median(peer, kind):8.2f} "
+                  f"{_median(rows, kind, 2) / _median(peer, kind, 2):8.2f}")
 
     with tempfile.TemporaryDirectory(prefix="linkfinger-bench-cache-") as cache_dir:
         os.environ["LINKFINGER_CACHE_DIR"] = cache_dir
@@ -196,4 +217,10 @@ def main(runs: int = 2) -> None:
 
 
 if __name__ == "__main__":
-    main(int(sys.argv[1]) if len(sys.argv) > 1 else 2)
+    import argparse
+
+    parser = argparse.ArgumentParser(description="time `linkfinger report`, cold and warm, with its peak memory")
+    parser.add_argument("runs", nargs="?", type=int, default=2)
+    parser.add_argument("--against", metavar="PYTHON", help="the interpreter of another installation to compare")
+    arguments = parser.parse_args()
+    main(arguments.runs, arguments.against)
