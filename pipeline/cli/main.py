@@ -7,13 +7,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
 from linkfinger.pipeline import cache
 from linkfinger.pipeline.cases.catalog import CASES, IN_PLANE_TIP_CASES, TITLES, in_plane_config, pose_box, stop_angles
 from linkfinger.pipeline.config.loader import apply_override, default_toml, load_config
+from linkfinger.pipeline.continuum.worker import spawn_environment
 from linkfinger.pipeline.errors import BAD_INPUT, FAILED_ANALYSIS, InputError
 from linkfinger.pipeline.output import OutputError, figure_png, json_safe, prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
@@ -361,17 +361,10 @@ COMMANDS = {
 def main(argv: list[str] | None = None) -> int:
     try:
         args = build_parser().parse_args(argv)
-        if not getattr(args, "no_cache", False):
+        # in the environment, so that spawned workers see it too; restored after, since main() may be
+        # called again in this process (tests, scripts)
+        with spawn_environment({cache.OFF_ENV: "1"} if getattr(args, "no_cache", False) else {}):
             return COMMANDS[args.command](args)
-        before = os.environ.get(cache.OFF_ENV)
-        os.environ[cache.OFF_ENV] = "1"  # the environment, so that spawned workers see it too
-        try:
-            return COMMANDS[args.command](args)
-        finally:  # main() may be called again in this process (tests, scripts)
-            if before is None:
-                os.environ.pop(cache.OFF_ENV)
-            else:
-                os.environ[cache.OFF_ENV] = before
     except BAD_INPUT + FAILED_ANALYSIS as exc:
         # a design the analysis cannot carry is refused like bad input: exit 1 means "checked and failed"
         print(f"linkfinger: error: {exc}", file=sys.stderr)

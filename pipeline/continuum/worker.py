@@ -22,14 +22,11 @@ THREAD_VARIABLES = ("MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS"
 
 
 @contextmanager
-def worker_threads():
-    """While the worker process starts: its libraries get half the cores (unless the user set their
-    thread counts). Each would start one thread per core, and beside the busy report process they
-    would oversubscribe the machine: on 2 cores the cold report took 1.8 s longer."""
-    threads = str(max(1, (os.cpu_count() or 2) // 2))
-    saved = {name: os.environ.get(name) for name in THREAD_VARIABLES}
-    for name in THREAD_VARIABLES:
-        os.environ.setdefault(name, threads)
+def spawn_environment(values: dict[str, str]):
+    """Environment variables set for the block (and the processes started in it, which inherit them),
+    then restored: unset again, or their earlier values."""
+    saved = {name: os.environ.get(name) for name in values}
+    os.environ.update(values)
     try:
         yield
     finally:
@@ -38,6 +35,14 @@ def worker_threads():
                 os.environ.pop(name, None)
             else:
                 os.environ[name] = value
+
+
+def worker_threads():
+    """While the worker process starts: its libraries get half the cores (unless the user set their
+    thread counts). Each would start one thread per core, and beside the busy report process they
+    would oversubscribe the machine: on 2 cores the cold report took 1.8 s longer."""
+    threads = str(max(1, (os.cpu_count() or 2) // 2))
+    return spawn_environment({name: threads for name in THREAD_VARIABLES if name not in os.environ})
 
 
 def _serve(config, connection) -> None:
