@@ -28,7 +28,7 @@ import os
 import pickle
 import tempfile
 import time
-from functools import lru_cache
+from functools import lru_cache, wraps
 from importlib import metadata
 from pathlib import Path
 
@@ -157,3 +157,16 @@ def cached(kind: str, inputs: str, compute):
         value = compute()
         store(kind, name, value)
     return value
+
+
+def persistent(kind: str, maxsize: int = 16):
+    """Decorator: ``function(*args)`` memoised in this process and kept on disk under ``kind``, keyed
+    by the repr of its (hashable, positional) arguments: for pure results that both of the report's
+    processes need, or that a later run reuses."""
+    def decorate(function):
+        @lru_cache(maxsize=maxsize)
+        @wraps(function)
+        def memoised(*args):
+            return cached(kind, repr(args), lambda: function(*args))
+        return memoised
+    return decorate

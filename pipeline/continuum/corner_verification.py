@@ -10,8 +10,6 @@ singular (a sharp corner: the peak grows at every refinement, no Kt exists) or u
 
 from __future__ import annotations
 
-from functools import lru_cache
-
 from linkfinger.cad.solids_joint_cuts import FORK_SLOT_BOTTOM
 from linkfinger.fea.continuum.stepped_bar import shoulder_kt_study
 from linkfinger.fea.convergence import judge_peak
@@ -20,12 +18,11 @@ from linkfinger.pipeline.continuum.corner_kt import bar, corner_kts
 from linkfinger.pipeline.finger.sections import LUG_ROOT, corner_stations
 
 
-@lru_cache(maxsize=16)
+@cache.persistent("step-study")
 def step_study(kind: str, wide: float, narrow: float, r: float):
     """The stepped or slotted bar's mesh study; on disk (it depends on the step's geometry alone, not
     on the pose or the loads), so the report's worker reads what the main process computed."""
-    return cache.cached("step-study", repr((kind, wide, narrow, r)),
-                        lambda: shoulder_kt_study(bar(kind, wide, narrow, r), "tension"))
+    return shoulder_kt_study(bar(kind, wide, narrow, r), "tension")
 
 
 def step_studies(design) -> None:

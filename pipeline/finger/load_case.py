@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, replace
-from functools import lru_cache
 
 import numpy as np
 
@@ -126,13 +125,9 @@ def joint_stops_of(config) -> tuple:
     return _found_stops(config.design)
 
 
-@lru_cache(maxsize=16)
+# the CAD search (~0.6 s) on disk: the report's two processes both need it, at about the same time
+@cache.persistent("joint-stops")
 def _found_stops(design) -> tuple:
-    # the CAD search (~0.6 s) on disk: the report's two processes both need it, at about the same time
-    return cache.cached("joint-stops", repr((design, STOP_SEARCH_DEG)), lambda: _search_stops(design))
-
-
-def _search_stops(design) -> tuple:
     try:
         stops = joint_stops(design, search_deg=STOP_SEARCH_DEG)
     except CadInputError:  # parts touching at a stroke end: print readiness reports it; no stop is modelled

@@ -319,16 +319,10 @@ def _members(design, printed: tuple | None) -> dict:
     return {"bones": bones, "arms": arms, "tip": tip}
 
 
-@lru_cache(maxsize=16)
+# cut once per design and mesh (~0.5-1 s), on disk: the report's two processes both take them
+@cache.persistent("finger-sections")
 def _finger_sections(design, elements_per_bone: int, arm_elements: int, per_element: int,
                      printed: tuple | None) -> FingerSections:
-    # cut once per design and mesh (~0.5-1 s), on disk: the report's two processes both take them
-    return cache.cached("finger-sections", repr((design, elements_per_bone, arm_elements, per_element, printed)),
-                        lambda: _cut_sections(design, elements_per_bone, arm_elements, per_element, printed))
-
-
-def _cut_sections(design, elements_per_bone: int, arm_elements: int, per_element: int,
-                  printed: tuple | None) -> FingerSections:
     members = _members(design, printed)
     forced = {}
     for corner in corner_stations(design):
