@@ -201,3 +201,17 @@ def _hole_solid(hole: Hole, design, n: int) -> Manifold:
 def placed(solid: Manifold, transform: np.ndarray) -> Manifold:
     """``solid`` moved by a 4x4 homogeneous transform (e.g. from kinematics.frames)."""
     return solid.transform(np.asarray(transform, dtype=float)[:3, :])
+
+
+# a solid is its own mirror image when it and its image differ by less than this fraction of its volume
+MIRROR_TOLERANCE = 1e-9
+
+
+def mid_plane_half(solid: Manifold) -> Manifold | None:
+    """The half z >= 0 of a solid that is its own mirror image about z = 0, as every part is by
+    construction (a model of it may then be the half), or None when it is not."""
+    image = solid.mirror((0.0, 0.0, 1.0))
+    difference = (solid - image).volume() + (image - solid).volume()
+    if difference > MIRROR_TOLERANCE * solid.volume():
+        return None
+    return solid.trim_by_plane((0.0, 0.0, 1.0), 0.0)

@@ -293,10 +293,9 @@ def test_deep_bone_coarse_3d_level_is_held_by_its_support_patch():
 
 def test_solid_levels_coarsen_only_parts_too_big_for_the_dof_budget():
     """The default proximal (the part the constants were measured on) keeps the documented levels,
-    and the DOF-per-volume constant of the estimate is its finest mesh's; parts too big for the
-    budget, 40 mm wide and a 1000 mm long one, get all three levels coarsened by one factor, so that
-    their ratios stay and the estimated finest DOF is the budget."""
-    from linkfinger.cad.solids import build_part
+    and the DOF-per-volume constant of the estimate is its finest mesh's (of its model, the half);
+    parts too big for the budget, 40 mm wide and a 1000 mm long one, get all three levels coarsened
+    by one factor, so that their ratios stay and the estimated finest DOF is the budget."""
     from linkfinger.fea.continuum import p2_basis
     from linkfinger.pipeline.continuum import solid
 
@@ -305,13 +304,55 @@ def test_solid_levels_coarsen_only_parts_too_big_for_the_dof_budget():
     h = cv.SOLID_LEVELS_H[-1]
     dofs = 3 * p2_basis(solid.mesh_solid(design, "proximal", h)).N
     assert dofs < cv.MAX_SOLID_DOFS  # it fits: nothing to coarsen
-    assert cv.SOLID_DOFS_PER_VOLUME * build_part(design, "proximal").volume() / h**3 == pytest.approx(dofs, rel=0.01)
-    for overrides, least in ((["parts.width=40"], 1.1), (["linkage.AB=1000"], 2.5)):
+    assert cv.SOLID_DOFS_PER_VOLUME * solid.model_volume(design, "proximal") / h**3 == pytest.approx(dofs, rel=0.01)
+    for overrides, least in ((["parts.width=40"], 1.03), (["linkage.AB=1000"], 2.0)):
         big = load_config(overrides=overrides).design
-        unscaled = cv.SOLID_DOFS_PER_VOLUME * build_part(big, "proximal").volume() / h**3
+        unscaled = cv.SOLID_DOFS_PER_VOLUME * solid.model_volume(big, "proximal") / h**3
         assert unscaled > least**3 * cv.MAX_SOLID_DOFS, overrides  # too big for the budget at the finest h
         levels = np.array(cv.solid_levels(big, "proximal"))
         np.testing.assert_allclose(levels / levels[-1], np.array(cv.SOLID_LEVELS_H) / h, rtol=1e-12)
         assert levels[-1] > least * h, overrides
-        estimate = cv.SOLID_DOFS_PER_VOLUME * build_part(big, "proximal").volume() / levels[-1] ** 3
+        estimate = cv.SOLID_DOFS_PER_VOLUME * solid.model_volume(big, "proximal") / levels[-1] ** 3
         assert estimate == pytest.approx(cv.MAX_SOLID_DOFS, rel=1e-9), overrides
+
+def test_half_model_of_the_proximal_gives_the_whole_parts_stations(monkeypatch):
+    """Every part is its own mirror image about z = 0 and its loads lie in that plane, so its 3D
+    model is the half z >= 0 (half the DOF). At the study's finest level the half's bone stations and
+    sag agree with the whole part's model (another mesh: to the remesh noise, < 2 % of the station's
+    scale) and both models balance their loads."""
+    from linkfinger.cad.solids import build_part, mid_plane_half
+    from linkfinger.pipeline.continuum import solid
+
+    config = load_config()
+    _, _, loads = continuum_loads.frame_state(config, POSE)
+    geometry = plane.plane_geometry(config.design, "proximal")
+    stations = st.stations(config.design, "proximal")
+    bone = (sag.sag_points(config.design, config.design.linkage.AB), config.design.parts.width)
+    h, n = cv.SOLID_LEVELS_H[-1], cv.SOLID_LEVELS_SEGMENTS[-1]
+    material = continuum_loads.part_material(config)
+    assert solid.model_surface(config.design, "proximal", n)[1] is not None
+    assert solid.model_volume(config.design, "proximal", n) == pytest.approx(
+        build_part(config.design, "proximal", n).volume() / 2, rel=1e-9)
+    half = solid.solve_part_3d(config.design, geometry, loads["proximal"], material, h, n)
+    monkeypatch.setattr(solid, "mid_plane_half", lambda part: None)
+    solid.model_surface.cache_clear()
+    solid.mesh_solid.cache_clear()
+    try:
+        whole = solid.solve_part_3d(config.design, geometry, loads["proximal"], material, h, n)
+    finally:
+        solid.model_surface.cache_clear()
+        solid.mesh_solid.cache_clear()
+    assert whole.mirror is None and half.mirror is not None
+    assert half.u.size < 0.55 * whole.u.size
+    largest = max(p.magnitude for p in loads["proximal"].loads)
+    for result in (half, whole):
+        assert np.linalg.norm(result.reactions["support patch"]) < 1e-4 * largest
+    (v_half, _), (v_whole, _) = (cv.measure_solid(r, geometry, loads["proximal"], stations, config.design.parts, bone)
+                                 for r in (half, whole))
+    scale = max(abs(v) for v in v_whole.values())
+    for key, value in v_whole.items():
+        if key == "proximal bone sag (mm)":
+            assert v_half[key] == pytest.approx(value, rel=0.03), key
+        else:
+            assert abs(v_half[key] - value) < 0.02 * scale, key
+    assert mid_plane_half(build_part(config.design, "proximal", n).translate((0.0, 0.0, 0.5))) is None

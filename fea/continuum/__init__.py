@@ -7,6 +7,7 @@ and loads are data with `where` predicates on coordinates. Units: mm, N, MPa.
 from .base import ContinuumResult, p2_basis
 from .materials import IsotropicMaterial, von_mises_3d, von_mises_plane_stress
 from .meshing import Circle, Refinement, load_surface, mesh_polygon, tetrahedralize_surface
+from .mirror import MirrorPlane
 from .plane_stress import (
     BearingLoad,
     EdgeClamp,
@@ -46,6 +47,7 @@ __all__ = [
     "FaceTraction",
     "HoleTorque",
     "IsotropicMaterial",
+    "MirrorPlane",
     "PatchClamp",
     "PatchForce",
     "PeakStress",

@@ -186,14 +186,17 @@ class ContinuumResult:
 
         The distance is measured in the first len(center) coordinates: a 2-point center in 3D
         searches a cylinder along z (a hole's, through all its layers)."""
-        if averaged:
-            vm, coords = self.von_mises_nodal(), self.basis.doflocs
-        else:
-            vm = self.von_mises(self._element_values).ravel()
-            coords = element_dof_coordinates(self.basis).reshape(self.dim, -1)
+        vm, coords = self._von_mises_points(averaged)
         if center is not None:
             coords = coords[: len(center)]
         return peak_in_disc(vm, coords, center, radius)
+
+    def _von_mises_points(self, averaged: bool) -> tuple[np.ndarray, np.ndarray]:
+        """(von Mises, coordinates (dim, n)) at the averaged nodes or at every element's own nodes."""
+        if averaged:
+            return self.von_mises_nodal(), self.basis.doflocs
+        return (self.von_mises(self._element_values).ravel(),
+                element_dof_coordinates(self.basis).reshape(self.dim, -1))
 
     def _extra_dict(self) -> dict:
         return {}

@@ -30,9 +30,16 @@ def _centroids(mesh: MeshTet, facets: np.ndarray) -> np.ndarray:
     return mesh.p[:, mesh.facets[:, facets]].mean(axis=1)
 
 
-def select_faces(mesh: MeshTet, where: Predicate | None) -> np.ndarray:
-    """Boundary faces whose centroids satisfy `where` (all of them for None); never empty."""
-    facets = mesh.boundary_facets()
+def _boundary(mesh: MeshTet, boundary: np.ndarray | None) -> np.ndarray:
+    return mesh.boundary_facets() if boundary is None else boundary
+
+
+def select_faces(mesh: MeshTet, where: Predicate | None, boundary: np.ndarray | None = None) -> np.ndarray:
+    """Boundary faces whose centroids satisfy `where` (all of them for None); never empty.
+
+    ``boundary``, here and below: the faces to choose from (default: every boundary face of the mesh;
+    a half model leaves out its faces on the mirror plane, which are inside the whole body)."""
+    facets = _boundary(mesh, boundary)
     if where is not None:
         facets = facets[np.asarray(where(_centroids(mesh, facets)), dtype=bool)]
     if facets.size == 0:
@@ -40,12 +47,12 @@ def select_faces(mesh: MeshTet, where: Predicate | None) -> np.ndarray:
     return facets
 
 
-def patch_faces(mesh: MeshTet, point, radius: float) -> np.ndarray:
+def patch_faces(mesh: MeshTet, point, radius: float, boundary: np.ndarray | None = None) -> np.ndarray:
     """Boundary faces whose centroids lie within `radius` of `point`, together with every boundary
     face touching the boundary vertex nearest to `point`: never empty, whatever the mesh size
     (a coarse mesh may have no face centroid within a small radius of the point)."""
     p = np.asarray(point, dtype=float).reshape(3, 1)
-    facets = mesh.boundary_facets()
+    facets = _boundary(mesh, boundary)
     near = np.linalg.norm(_centroids(mesh, facets) - p, axis=0) <= radius
     vertices = np.unique(mesh.facets[:, facets])
     nearest = vertices[np.argmin(np.linalg.norm(mesh.p[:, vertices] - p, axis=0))]
@@ -53,11 +60,12 @@ def patch_faces(mesh: MeshTet, point, radius: float) -> np.ndarray:
     return facets[near | touching]
 
 
-def cylinder_faces(mesh: MeshTet, axis_point, axis, radius: float, rel_tol: float) -> np.ndarray:
+def cylinder_faces(mesh: MeshTet, axis_point, axis, radius: float, rel_tol: float,
+                   boundary: np.ndarray | None = None) -> np.ndarray:
     """Boundary faces whose three vertices lie within rel_tol * radius of the cylinder."""
     a = np.asarray(axis_point, dtype=float).reshape(3, 1)
     e = _unit(axis).reshape(3, 1)
-    facets = mesh.boundary_facets()
+    facets = _boundary(mesh, boundary)
     v = mesh.p[:, mesh.facets[:, facets].ravel()] - a
     dist = np.linalg.norm(v - e * (e * v).sum(axis=0), axis=0).reshape(3, -1)
     on = np.all(np.abs(dist - radius) <= rel_tol * radius, axis=0)
@@ -103,11 +111,17 @@ def face_force(mesh: MeshTet, facets: np.ndarray, force) -> np.ndarray:
     return face_load(mesh, facets, uniform(np.asarray(force, dtype=float) / area))
 
 
-def mean_over_faces(mesh: MeshTet, facets: np.ndarray, u: np.ndarray) -> np.ndarray:
-    """Area-weighted mean (3,) of the P2 vector field u over the given faces."""
+def integral_over_faces(mesh: MeshTet, facets: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, float]:
+    """(integral (3,) of the P2 vector field u over the given faces, their area)."""
     fb = _face_basis(mesh, facets)
     uq = np.asarray(fb.interpolate(u))  # (3, nfacets, nq)
-    return np.einsum("cfq,fq->c", uq, fb.dx) / fb.dx.sum()
+    return np.einsum("cfq,fq->c", uq, fb.dx), float(fb.dx.sum())
+
+
+def mean_over_faces(mesh: MeshTet, facets: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Area-weighted mean (3,) of the P2 vector field u over the given faces."""
+    integral, area = integral_over_faces(mesh, facets, u)
+    return integral / area
 
 
 def _radial(x: np.ndarray, a: np.ndarray, e: np.ndarray) -> np.ndarray:
@@ -118,9 +132,9 @@ def _radial(x: np.ndarray, a: np.ndarray, e: np.ndarray) -> np.ndarray:
 
 
 def bearing_vector(mesh: MeshTet, axis_point, axis, radius: float, force: float, direction,
-                   rel_tol: float) -> tuple[np.ndarray, float]:
+                   rel_tol: float, boundary: np.ndarray | None = None) -> tuple[np.ndarray, float]:
     """(load vector, scale applied to the analytic p0 so the resultant is `force` exactly)."""
-    facets = cylinder_faces(mesh, axis_point, axis, radius, rel_tol)
+    facets = cylinder_faces(mesh, axis_point, axis, radius, rel_tol, boundary)
     a, e = np.asarray(axis_point, dtype=float), _unit(axis)
     d = np.asarray(direction, dtype=float)
     d = d - e * (d @ e)

@@ -1,7 +1,9 @@
 """3D (P2 tetrahedra) model of one phalanx: the exported CAD mesh with the frame's loads.
 
-The part's triangle mesh (``cad.export.part_mesh``, the same surface as its STL) is
-tetrahedralised by TetGen. Loads, in the part frame (z = 0 is the mid-plane):
+The part's triangle mesh (``cad.export.part_mesh``, the same surface as its STL), or rather its
+half z >= 0 (``model_surface``: the part and its loads are mirror images of themselves about the
+mid-plane, so the half model, held normal to the plane, answers for the whole part), is
+tetrahedralised by TetGen. Loads, in the part frame (z = 0 is the mid-plane), as on the whole part:
 
 - pins and loop holes (axes along z): ``CylinderBearingLoad`` on the hole wall;
 - string channels (axes along x): the component across the channel as a ``CylinderBearingLoad``
@@ -24,12 +26,14 @@ from functools import lru_cache
 
 import numpy as np
 
-from linkfinger.cad.export import part_mesh
+from linkfinger.cad.export import part_mesh, to_trimesh
+from linkfinger.cad.solids import build_part, mid_plane_half
 from linkfinger.fea.continuum import (
     CylinderBearingLoad,
     CylinderTorque,
     FaceForce,
     IsotropicMaterial,
+    MirrorPlane,
     PatchClamp,
     solve_solid,
     tetrahedralize_surface,
@@ -61,9 +65,27 @@ def wall_tolerance(segments: int = SURFACE_SEGMENTS) -> float:
 
 
 @lru_cache(maxsize=8)
+def model_surface(design, part: str, segments: int = SURFACE_SEGMENTS):
+    """(surface, mirror plane or None): the part's exported surface (circles of ``segments``) or, as
+    every part is its own mirror image about its mid-plane z = 0 and so are the loads (all in the
+    plane), the half z >= 0 of it, cut by that plane (``fea.continuum.mirror``). The half model gives
+    the whole part's stresses with half the DOF: the finest level of the default proximal solves in
+    ~0.3 of the time and memory."""
+    half = mid_plane_half(build_part(design, part, segments))
+    if half is None:
+        return part_mesh(design, part, segments), None
+    return to_trimesh(half), MirrorPlane(axis=2, offset=0.0)
+
+
+def model_volume(design, part: str, segments: int = SURFACE_SEGMENTS) -> float:
+    """Volume (mm^3) of the part's 3D model: the part's, or its half's."""
+    return float(model_surface(design, part, segments)[0].volume)
+
+
+@lru_cache(maxsize=8)
 def mesh_solid(design, part: str, h: float, segments: int = SURFACE_SEGMENTS):
-    """Tetrahedra of the part's exported surface (circles of ``segments``), max edge ~h (mm)."""
-    surface = part_mesh(design, part, segments)
+    """Tetrahedra of the part's 3D model (``model_surface``), max edge ~h (mm)."""
+    surface = model_surface(design, part, segments)[0]
     return tetrahedralize_surface(surface.vertices, surface.faces, h, RADIUS_EDGE_RATIO, MIN_DIHEDRAL_DEG)
 
 
@@ -118,9 +140,12 @@ def solid_support(design, geometry):
 def solve_part_3d(design, geometry, loads, material: IsotropicMaterial, h: float,
                   segments: int = SURFACE_SEGMENTS):
     """The part's 3D model at TetGen maximum edge h (mm), solved (or read from the disk cache)."""
+    mirror = model_surface(design, geometry.part, segments)[1]
+
     def solve(unit_loads, unit_material):
         return solve_solid(mesh_solid(design, geometry.part, h, segments), unit_material,
-                           solid_support(design, geometry), solid_loads(design, geometry, unit_loads, segments))
+                           solid_support(design, geometry), solid_loads(design, geometry, unit_loads, segments),
+                           mirror=mirror)
 
-    return solutions.solution("solid", (design, geometry.part, h, segments, RADIUS_EDGE_RATIO, MIN_DIHEDRAL_DEG),
-                              loads, material, solve)
+    return solutions.solution("solid", (design, geometry.part, h, segments, RADIUS_EDGE_RATIO, MIN_DIHEDRAL_DEG,
+                                        mirror), loads, material, solve)

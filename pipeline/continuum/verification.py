@@ -26,7 +26,6 @@ from pathlib import Path
 
 import numpy as np
 
-from linkfinger.cad.solids import build_part
 from linkfinger.cad.solids_profiles import PART_NAMES
 from linkfinger.fea.continuum.vtu import vtu_bytes
 from linkfinger.fea.convergence import representative_h, run_study
@@ -49,20 +48,21 @@ PLANE_RATIO = math.sqrt(2.0)
 # 3D study levels: TetGen maximum edge (mm) at solid.RADIUS_EDGE_RATIO, each with its circles'
 # segments (the faceted holes are refined with the mesh). Below ~4 mm the exported surface's small
 # features (edges down to ~1e-3 mm where fillets meet booleans), not the maximum edge, set the mesh,
-# so refining the circles is what makes the levels differ: the default proximal (13,327 mm^3)
-# meshes into 40.1k, 57.0k and 88.2k DOF, Celik's (volume / N)^(1/3) 1.247, 1.094, 0.929 mm (ratios
-# 1.14, 1.18), and the finest level solves within ~0.8 GB (PARDISO's factor is most of it). Its bone
-# stations agree with the 396k-DOF finest level of the former study (16 segments throughout,
-# radius-edge 2 and 10 degree dihedrals, 3.5-6.5 GB) to 0.1-1 %.
+# so refining the circles is what makes the levels differ. The model is the half z >= 0 of the part
+# (``solid.model_surface``: the part and its loads are mirror-symmetric about the mid-plane): the
+# default proximal's half (6,642 mm^3) meshes into 20.6k, 29.9k and 46.2k DOF, Celik's
+# (volume / N)^(1/3) 1.245, 1.087, 0.920 mm (ratios 1.15, 1.18), and the finest level solves in ~0.4
+# GB. Its bone stations agree with the whole part's study (40.1k, 57.0k and 88.2k DOF, ~0.65 GB) to
+# 0.1-1.1 % (of the station's stress scale), and that one's with the 396k-DOF finest level of the
+# study before it (16 segments throughout, radius-edge 2 and 10 degree dihedrals, 3.5-6.5 GB) to 0.1-1 %.
 SOLID_LEVELS_H = (6.0, 4.0, 3.0)
 SOLID_LEVELS_SEGMENTS = (8, 12, 16)
 # A bigger part gets the same levels coarsened by one factor, so that its finest level stays near
-# this many DOF, estimated from its volume (SOLID_DOFS_PER_VOLUME is the default proximal's finest
-# level: 88,209 DOF x 3^3 / 13,327 mm^3). The estimate overstates a big part, whose surface rather
-# than volume sets the mesh: linkage.AB = 1000 mm (280,117 mm^3) meshes at 2.8 times the levels.
-# Unscaled it would not fit in the memory of these machines.
+# this many DOF, estimated from the model's volume (SOLID_DOFS_PER_VOLUME is the default proximal's
+# finest level: 46,221 DOF x 3^3 / 6,642 mm^3, its half). The estimate overstates a big part, whose
+# surface rather than volume sets the mesh. Unscaled it would not fit in the memory of these machines.
 MAX_SOLID_DOFS = 90_000
-SOLID_DOFS_PER_VOLUME = 178.7  # P2 DOF per (part volume / maximum edge^3)
+SOLID_DOFS_PER_VOLUME = 187.9  # P2 DOF per (model volume / maximum edge^3)
 SOLID_PARTS = ("proximal",)  # 3D P2-tetrahedron model (the costly one): the most loaded phalanx
 # Triangle re-meshes every level, so even a converged point value moves: the default finger's bone
 # stations moved by 1e-5..2.4e-4 relative between h = 2, 1 and 0.5 mm (and by up to 1e-4 between
@@ -162,9 +162,8 @@ def measure_solid(result, geometry, loads, stations, parts, bone=None) -> tuple[
 
 def solid_levels(design, part: str, levels_h=SOLID_LEVELS_H) -> tuple[float, ...]:
     """The 3D study's maximum edges (mm): ``levels_h``, all coarsened by one factor when the finest
-    would put more than MAX_SOLID_DOFS into the part (estimated from its volume)."""
-    volume = build_part(design, part).volume()
-    estimate = SOLID_DOFS_PER_VOLUME * volume / levels_h[-1] ** 3
+    would put more than MAX_SOLID_DOFS into the part's model (estimated from its volume)."""
+    estimate = SOLID_DOFS_PER_VOLUME * solid.model_volume(design, part) / levels_h[-1] ** 3
     factor = max(1.0, (estimate / MAX_SOLID_DOFS) ** (1.0 / 3.0))
     return tuple(h * factor for h in levels_h)
 
