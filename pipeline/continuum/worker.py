@@ -1,9 +1,10 @@
-"""The continuum verification in a second process, while the report builds everything else.
+"""The verification at the report's pose in a second process, while the report builds everything else.
 
 The worker is started before the pose sweep: it imports, and computes what does not depend on the
-pose (``verification.prepare_verification``), while the sweep finds the pose; then it verifies there
-and sends the result back. It is a plain process and a pipe, so that a report that fails can end it
-at once (a terminated multiprocessing Pool waits for, or warns of, what its workers held).
+pose (``verification.prepare_verification``), while the sweep finds the pose; then it runs the
+continuum verification and the frame's mesh study there and sends both back. It is a plain process
+and a pipe, so that a report that fails can end it at once (a terminated multiprocessing Pool waits
+for, or warns of, what its workers held).
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from tqdm import tqdm
 
 from linkfinger.pipeline.errors import AnalysisError
 
+FRAME_STUDY_LEVELS = 4  # the report's frame mesh study (as `linkfinger converge`'s default)
 # the thread-count variables of the worker's numerical libraries (MKL for PARDISO, OpenBLAS, OpenMP)
 THREAD_VARIABLES = ("MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS")
 
@@ -46,7 +48,8 @@ def worker_threads():
 
 
 def _serve(config, connection) -> None:
-    """The worker: prepare, wait for the pose, send ("ok", verification) or ("error", exception)."""
+    """The worker: prepare, wait for the pose, send ("ok", (verification, frame study)) or ("error",
+    exception)."""
     # tqdm's default lock (its bars are created, switched off, in the mesh studies) is a
     # multiprocessing semaphore: killed (the report failed), the worker would leave it registered,
     # and Python would warn of a leaked semaphore at exit. This process has one thread.
@@ -54,10 +57,12 @@ def _serve(config, connection) -> None:
     try:
         # imported here, not by the parent: `linkfinger report` starts the worker before its own imports
         from linkfinger.pipeline.continuum.verification import cached_verification, prepare_verification
+        from linkfinger.pipeline.finger.convergence import frame_convergence
 
         prepare_verification(config, stop=connection.poll)  # until the pose arrives
         pose = connection.recv()
-        reply = ("ok", cached_verification(config, pose))
+        verified = cached_verification(config, pose)
+        reply = ("ok", (verified, frame_convergence(config, pose, FRAME_STUDY_LEVELS, progress=False)))
     except Exception as error:  # reported by the report process, as if raised there
         reply = ("error", error)
     try:
@@ -70,7 +75,8 @@ def _serve(config, connection) -> None:
 
 
 class VerificationWorker:
-    """The parent's side: :meth:`verify` sends the pose, :meth:`result` waits for the verification."""
+    """The parent's side: :meth:`verify` sends the pose, :meth:`result` waits for (the continuum
+    verification, the frame's mesh study of FRAME_STUDY_LEVELS levels) there."""
 
     def __init__(self, config):
         # spawned, not forked: the parent may already run MKL/OpenMP threads (PARDISO), which a fork
@@ -89,7 +95,7 @@ class VerificationWorker:
         except OSError:  # the worker has already failed and exited: result() says why
             pass
 
-    def result(self) -> dict:
+    def result(self) -> tuple:
         try:
             status, value = self._connection.recv()
         except EOFError:

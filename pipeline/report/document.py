@@ -15,8 +15,7 @@ from linkfinger.pipeline import cache
 from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
 from linkfinger.pipeline.continuum.corner_verification import step_studies
-from linkfinger.pipeline.continuum.worker import verification_worker
-from linkfinger.pipeline.finger.convergence import frame_convergence
+from linkfinger.pipeline.continuum.worker import FRAME_STUDY_LEVELS, verification_worker
 from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
 from linkfinger.pipeline.report.convergence import convergence_section
@@ -31,7 +30,6 @@ from linkfinger.pipeline.report.verdict_box import box_markdown
 from linkfinger.pipeline.verdict import Verdict, cached_pose_sweep, cached_readiness, cached_strength, decide
 
 SCHEMA_VERSION = 1
-CONVERGENCE_LEVELS = 4  # the frame study's levels in the report (as `linkfinger converge`'s default)
 
 
 def parameters_section(config: Config) -> Section:
@@ -70,16 +68,17 @@ def provenance(config: Config) -> dict:
 def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) -> tuple[list[Section], Verdict]:
     """Every section, in reading order, and the verdict; later sections reuse what earlier ones computed.
 
-    The continuum verification (the slowest part) runs in a second process while the other
-    sections are built: ``worker``, a started ``VerificationWorker`` of ``config`` (default: one
-    started here). ``tick`` is called after each section (progress).
+    The verification at the worst pose (the continuum models, the slowest part, and the frame's mesh
+    study) runs in a second process while the other sections are built: ``worker``, a started
+    ``VerificationWorker`` of ``config`` (default: one started here). ``tick`` is called after each
+    section (progress).
     """
     def step(section):
         tick()
         return section
 
-    # the worker starts now: it imports, cuts its sections and meshes its models while this process
-    # sweeps the poses
+    # the worker starts now: it imports, cuts its sections, meshes its models and studies the thickness
+    # steps while this process sweeps the poses
     with verification_worker(config) if worker is None else nullcontext(worker) as worker:
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
@@ -94,7 +93,6 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
         ready = cached_readiness(config, slice_parts=True)
         kt = strength.hole_kt
         verdict = decide(config, result_sweep, strength, ready if config.check.require_print_ready else None)
-        frame_study = frame_convergence(config, pose, CONVERGENCE_LEVELS, progress=False)  # while the worker runs
         sections = [
             step(modes_section(config, verdict)),
             step(parameters_section(config)),
@@ -103,10 +101,10 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
             step(pictures_section(config)),
             step(fea_section(config, detail, result_sweep, kt, verdict)),
         ]
-        verified = worker.result()
+        verified, frame_study = worker.result()
     for name, data in verified["fields"].items():
         write_atomic(out / "fields" / name, data)
-    return sections + [step(convergence_section(config, CONVERGENCE_LEVELS, pose, verified, kt, frame_study))], verdict
+    return sections + [step(convergence_section(config, FRAME_STUDY_LEVELS, pose, verified, kt, frame_study))], verdict
 
 
 def write_report(config: Config, out: str | Path, progress: bool = True, worker=None) -> dict:
