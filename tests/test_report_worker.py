@@ -149,6 +149,6 @@ def test_preparing_stops_once_the_pose_is_known():
     assert sizes() == before
     asked = []
     prepare_verification(config, stop=lambda: asked.append(1) and False)
-    # the solid sections, the joint stops, 3 parts x 3 plane levels, the proximal's 3 solid levels
-    assert len(asked) == 2 + 9 + 3
+    # the solid sections, 3 parts x 3 plane levels, the proximal's 3 solid levels
+    assert len(asked) == 1 + 9 + 3
     assert sizes() == (before[0] + 9, before[1] + 3)

@@ -37,7 +37,6 @@ from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
 from linkfinger.pipeline.continuum.loads import ROUND_OFF, frame_state, part_material
 from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.convergence import frame_convergence
-from linkfinger.pipeline.finger.load_case import joint_stops_of
 from linkfinger.pipeline.finger.sweep import model_sections, worst_pose
 from linkfinger.pipeline.output import write_atomic
 
@@ -211,11 +210,12 @@ def _width_averaged_von_mises(result, stations, parts, samples: int = 15) -> lis
 
 def prepare_verification(config, levels: int = 3, stop=lambda: False) -> None:
     """What :func:`verification` needs that does not depend on the pose, computed ahead (in this
-    process's caches): the solid sections of the frame, its joint stops, the meshes of the mesh
-    studies. The report runs it in its worker while the pose sweep finds the pose; ``stop()`` is asked
-    between the steps, true once the pose is known (the rest is then computed where it is needed, or
-    not at all when the verification is read from the cache)."""
-    steps = [partial(model_sections, config, as_printed=False), partial(joint_stops_of, config)]
+    process's caches): the solid sections of the frame and the meshes of the mesh studies. The report
+    runs it in its worker while the pose sweep finds the pose; ``stop()`` is asked between the steps,
+    true once the pose is known (the rest is then computed where it is needed, or not at all when the
+    verification is read from the cache)."""
+    # not the joint stops: the report's sweep finds them first (and stores them on disk for this process)
+    steps = [partial(model_sections, config, as_printed=False)]
     solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
     for part in PART_NAMES:
         steps += [partial(plane.part_mesh, config.design, part, plane_level_h(level)) for level in range(levels)]
