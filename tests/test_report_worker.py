@@ -35,6 +35,27 @@ def test_worker_gets_half_the_cores_and_the_parent_environment_is_restored(monke
     assert child == {"MKL_NUM_THREADS": expected, "OMP_NUM_THREADS": "7", "OPENBLAS_NUM_THREADS": expected}
 
 
+def test_the_report_process_gets_the_other_cores_while_its_worker_runs(monkeypatch):
+    from threadpoolctl import threadpool_info
+
+    from linkfinger.pipeline.continuum.worker import report_threads
+
+    for name in THREAD_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    cores = os.cpu_count() or 2
+    share = str(max(1, cores - max(1, cores // 2)))
+    blas = lambda: {lib["internal_api"]: lib["num_threads"] for lib in threadpool_info()}  # noqa: E731
+    before = blas()
+    assert before  # NumPy's BLAS, loaded at import
+    with report_threads():
+        assert _environment(THREAD_VARIABLES) == dict.fromkeys(THREAD_VARIABLES, share)
+        assert all(n == int(share) for n in blas().values())
+    assert blas() == before and _environment(THREAD_VARIABLES) == dict.fromkeys(THREAD_VARIABLES)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")  # the user's setting: this process is left as set
+    with report_threads():
+        assert blas() == before and os.environ.get("MKL_NUM_THREADS") is None
+
+
 def test_the_worker_module_does_not_import_the_report():
     # the worker unpickles cached_verification from its module: importing the report (matplotlib,
     # the HTML) there would cost the worker ~0.3 s and ~30 MB

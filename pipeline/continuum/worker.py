@@ -39,12 +39,33 @@ def spawn_environment(values: dict[str, str]):
                 os.environ[name] = value
 
 
+def _worker_share() -> int:
+    return max(1, (os.cpu_count() or 2) // 2)
+
+
 def worker_threads():
     """While the worker process starts: its libraries get half the cores (unless the user set their
     thread counts). Each would start one thread per core, and beside the busy report process they
     would oversubscribe the machine: on 2 cores the cold report took 1.8 s longer."""
-    threads = str(max(1, (os.cpu_count() or 2) // 2))
+    threads = str(_worker_share())
     return spawn_environment({name: threads for name in THREAD_VARIABLES if name not in os.environ})
+
+
+@contextmanager
+def report_threads():
+    """While the worker runs: this process's libraries get the other half of the cores (unless the user
+    set any of their thread counts, then they are left as set). On 2 cores, one thread each instead of
+    two beside the worker made the cold report 2.3 s faster (23.5-27.1 s against 26.0-29.3 s,
+    alternating). OpenBLAS is loaded already (with NumPy), so it is limited in place
+    (``threadpoolctl``); MKL and OpenMP, loaded later with PARDISO, read the variables."""
+    if any(name in os.environ for name in THREAD_VARIABLES):
+        yield
+        return
+    from threadpoolctl import threadpool_limits
+
+    threads = max(1, (os.cpu_count() or 2) - _worker_share())
+    with spawn_environment({name: str(threads) for name in THREAD_VARIABLES}), threadpool_limits(threads):
+        yield
 
 
 def _serve(config, connection) -> None:
@@ -118,10 +139,12 @@ class VerificationWorker:
 @contextmanager
 def verification_worker(config):
     """A started :class:`VerificationWorker`, ended when the block is left: at once if the block
-    failed, else once it has exited (it has sent its result)."""
+    failed, else once it has exited (it has sent its result). In the block this process's numerical
+    libraries use the cores the worker's do not (``report_threads``)."""
     worker = VerificationWorker(config)
     try:
-        yield worker
+        with report_threads():
+            yield worker
     except BaseException:
         worker.stop(wait=0.0)
         raise
