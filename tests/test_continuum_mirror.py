@@ -137,3 +137,26 @@ def test_mirror_plane_refuses_a_mesh_that_is_not_a_half():
             MirrorPlane(axis)
     with pytest.raises(InputError, match="MirrorPlane offset"):
         MirrorPlane(2, float("nan"))
+
+
+def test_vtu_of_a_half_model_is_the_whole_body(bars, tmp_path):
+    import meshio
+
+    from linkfinger.fea.continuum.vtu import vtu_bytes
+
+    half, _ = bars
+    path = tmp_path / "whole.vtu"
+    path.write_bytes(vtu_bytes(half))
+    mesh = meshio.read(path)
+    tets = mesh.cells_dict["tetra"]
+    assert len(tets) == 2 * half.mesh.t.shape[1]
+    p = mesh.points
+    a, b, c, d = (p[tets[:, k]] for k in range(4))
+    volumes = np.einsum("ij,ij->i", b - a, np.cross(c - a, d - a)) / 6.0
+    assert volumes.sum() == pytest.approx(L * B * T, rel=1e-9)  # the whole bar
+    assert np.all(np.sign(volumes) == np.sign(volumes[0]))  # every tetrahedron oriented alike
+    assert p[:, 2].min() == pytest.approx(-T / 2) and len(p) < 2 * half.mesh.p.shape[1]  # plane shared
+    # the image's displacement is the mirror image's: u_z changes sign below the plane
+    u = mesh.point_data["displacement"]
+    corner = np.argmin(np.linalg.norm(p - [L, B / 2, -T / 2], axis=1))
+    np.testing.assert_allclose(u[corner], half.displacement_at(p[corner][:, None])[:, 0], rtol=1e-9, atol=1e-12)

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 from linkfinger.fea.convergence import convergence_png, format_table
 from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
-from linkfinger.pipeline.continuum.verification import converge_data, verification
+from linkfinger.pipeline.continuum.verification import (
+    SOLID_PARTS,
+    SOLID_REMESH_NOISE,
+    converge_data,
+    solid_levels,
+    verification,
+)
 from linkfinger.pipeline.finger.sweep import worst_pose
 from linkfinger.pipeline.report.model import Section, markdown_table
 
@@ -123,6 +129,12 @@ def fields(data) -> dict[str, bytes]:
     return dict(data.get("verification", {}).get("fields", {}))
 
 
+def _edges_mm(config) -> str:
+    """The 3D study's maximum edges, coarse to fine ("6, 4 and 3 mm")."""
+    edges = [f"{h:.3g}" for h in solid_levels(config.design, SOLID_PARTS[0])]
+    return f"{', '.join(edges[:-1])} and {edges[-1]} mm"
+
+
 def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=None, frame=None) -> Section:
     """``verified``/``kt``/``frame``: the verification, the hole-Kt data and the frame study (of
     ``levels``) if computed already (else computed here)."""
@@ -149,7 +161,9 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         f"side profile ({config.design.parts.width:g} mm thick, the part's width; pin and string loads as cosine "
         "bearing pressure on the hole half-surface)"
         + (f" and to a P2-tetrahedron model of the exported STL ({', '.join(data['verification']['solid_parts'])}; "
-           "its station values are the stress averaged across the fibre's flat width). "
+           "the half on one side of the mid-plane, held normal to it there, since the part and its loads are "
+           "their own mirror images about it; its station values are the stress averaged across the fibre's "
+           "flat width). "
            if data["verification"]["solid_parts"] else "; the 3D model is off (fea.solid_verification = false). ")
         + "Von Mises at bone stations compared with the frame's beam stress there. A station is at least one "
         "bone depth from every load introduction, since end disturbances decay like exp(-4.2 x / depth), and, to count "
@@ -159,7 +173,8 @@ def convergence_section(config, levels: int = 4, pose=None, verified=None, kt=No
         "order tan(α)·V·d/M there. Differences are relative to that value and also given as a percentage of the "
         "station's larger fibre stress, since a fibre near the neutral axis carries almost none. The 2D values "
         "get a GCI from three meshes (h = 2, 1.41, 1 mm; changes below 0.1 % are re-meshing noise, bounded by "
-        "3x the last change; the 3D study's TetGen meshes, at maximum edge 5, 3 and 2.5 mm, have a floor of 0.5 %). "
+        f"3x the last change; the 3D study's TetGen meshes, at maximum edge {_edges_mm(config)}, have a floor of "
+        f"{100 * SOLID_REMESH_NOISE:g} %). "
         "Deflection is compared as each bone's sag (mid-bone displacement minus the chord "
         "through the points an eighth of the bone from each joint, outside the pin holes), which rigid-body "
         "motion does not change.",
