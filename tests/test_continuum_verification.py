@@ -244,8 +244,12 @@ def test_solid_model_of_proximal_agrees_converges_and_writes_vtu(pre_strength_st
         assert abs(study[f"proximal {s.label} {s.fibre}"].values[-1] - v2) / scale < 0.06, s
     path = cv.write_vtu(res, tmp_path / "proximal_3d.vtu")
     back = meshio.read(path)
-    assert back.points.shape[0] == res.mesh.p.shape[1]
-    assert np.allclose(back.point_data["displacement"], res.displacement)
+    # the whole part: the half model's vertices first, then the mirror images of those off the plane
+    n = res.mesh.p.shape[1]
+    on_plane = np.abs(res.mesh.p[2]) < 1e-9
+    assert back.points.shape[0] == 2 * n - on_plane.sum() and len(back.cells_dict["tetra"]) == 2 * res.mesh.t.shape[1]
+    assert np.allclose(back.point_data["displacement"][:n], res.displacement)
+    assert np.allclose(back.points[n:, 2], -res.mesh.p[2, ~on_plane])
     with pytest.raises(ValueError, match="path="):
         cv.write_vtu(res, tmp_path / "x.vtk")
 

@@ -3,6 +3,7 @@ verification rearranged for it (batched 3D probing, PARDISO from the upper trian
 
 from __future__ import annotations
 
+import importlib.util
 import multiprocessing
 import os
 import subprocess
@@ -14,6 +15,7 @@ import pytest
 import scipy.sparse as sp
 
 from linkfinger.fea.continuum.solve import _symmetric_product, _upper_with_diagonal, solve_constrained
+from linkfinger.fea.errors import InputError
 from linkfinger.pipeline.continuum.worker import THREAD_VARIABLES, worker_threads
 
 
@@ -86,6 +88,36 @@ def test_constrained_solve_matches_a_dense_solve(solver):
     u, info = solve_constrained(K, f, np.array([0]), solver=solver)
     np.testing.assert_allclose(u, np.arange(n) * F / k, rtol=1e-10)
     assert info["n_free"] == n - 1
+
+
+@pytest.mark.skipif(importlib.util.find_spec("pypardiso") is None, reason="PARDISO (pypardiso) not installed")
+@pytest.mark.parametrize("constrained", [False, True])
+def test_pardiso_orderings_give_the_same_solution_and_leave_its_defaults(constrained):
+    """Minimum degree (the plane models') and nested dissection (the default) solve the spring chain
+    alike, with a multiplier constraint too (a saddle point: u_10 = u_20); PARDISO's shared solver is
+    left with its default parameters."""
+    from pypardiso.scipy_aliases import pypardiso_solver
+
+    from linkfinger.fea.continuum.solve import reduce_system
+
+    n, k, F = 60, 250.0, 3.0
+    main = np.full(n, 2 * k)
+    main[-1] = k
+    K = sp.diags([main, -k * np.ones(n - 1), -k * np.ones(n - 1)], [0, 1, -1], format="csr")
+    f = np.zeros(n)
+    f[-1] = F
+    C = sp.csr_matrix(([1.0, -1.0], ([0, 0], [10, 20])), shape=(1, n)) if constrained else None
+    solutions = [reduce_system(K, f, np.array([0]), constraints=C, solver="pardiso", ordering=o).solve()[0]
+                 for o in ("minimum degree", "nested dissection")]
+    np.testing.assert_allclose(solutions[0], solutions[1], rtol=1e-10, atol=1e-14)
+    expected = np.arange(n) * F / k
+    if constrained:  # the springs 10..20 carry no force: u stays u_10 there, and beyond it shifts back
+        expected = np.where(np.arange(n) <= 10, expected, expected - 10 * F / k)
+        expected[10:21] = 10 * F / k
+    np.testing.assert_allclose(solutions[0], expected, rtol=1e-10)
+    assert not pypardiso_solver.iparm.any() and pypardiso_solver.mtype == 11
+    with pytest.raises(InputError, match="ordering='amd' is invalid"):
+        reduce_system(K, f, np.array([0]), ordering="amd")
 
 
 def test_reactions_from_the_supported_rows_equal_the_full_residual():

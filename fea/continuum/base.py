@@ -91,7 +91,9 @@ def supported_system(
     fixed = [sel for _, sel in supports if not sp.issparse(sel)]
     C = sp.vstack(rows).tocsr() if rows else None
     fixed_dofs = np.concatenate(fixed) if fixed else np.zeros(0, dtype=np.int64)
-    system = reduce_system(K, f, fixed_dofs, constraints=C, solver=solver, dof_coordinates=basis.doflocs)
+    ordering = "minimum degree" if basis.mesh.dim() == 2 else "nested dissection"  # see solve.ORDERINGS
+    system = reduce_system(K, f, fixed_dofs, constraints=C, solver=solver, dof_coordinates=basis.doflocs,
+                           ordering=ordering)
     dofs_of = [(name, np.unique(sp.csr_matrix(sel).indices) if sp.issparse(sel) else np.asarray(sel))
                for name, sel in supports]
     every = np.unique(np.concatenate([d for _, d in dofs_of])) if dofs_of else np.zeros(0, dtype=np.int64)

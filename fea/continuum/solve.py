@@ -24,6 +24,12 @@ from ..errors import ContinuumSolveError, InputError
 
 SOLVERS = ("auto", "pardiso", "superlu", "amg")
 AUTO_AMG_DOFS = 30_000
+# PARDISO's fill-reducing orderings (iparm[1]). Nested dissection (METIS, PARDISO's default) suits
+# 3D models; minimum degree finds as little fill in 2D in less time: a 75k-dof P2 plane model's
+# factor has 4.20M entries against 4.22M, solved in 0.47 s against 0.60 s, and the report's 15
+# plane-stress solves took 5.9 s against 7.0 s (means of 5 alternating runs). In 3D it fills more
+# (38M against 32M entries at 88k dofs) and is slower.
+ORDERINGS = {"nested dissection": 2, "minimum degree": 0}
 
 
 def _have(module: str) -> bool:
@@ -67,7 +73,7 @@ def _malloc_trim():
     return getattr(libc, "malloc_trim", None)
 
 
-def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool) -> np.ndarray:
+def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool, ordering: str = "nested dissection") -> np.ndarray:
     """Solve A x = b with PARDISO from A's upper triangle U (``_upper_with_diagonal``)."""
     from pypardiso.scipy_aliases import pypardiso_solver as pardiso
 
@@ -79,6 +85,11 @@ def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool) -> np.ndarray:
     # file system for libmkl_rt (~1.4 s). Symmetric storage (upper triangle):
     # mtype 2 = SPD, -2 = symmetric indefinite (saddle point); restored to 11 after.
     pardiso.set_matrix_type(2 if definite else -2)
+    if ordering != "nested dissection":
+        # iparm[0] = 1: the values given are used, so PARDISO's defaults for symmetric matrices are set
+        # too (max 2 refinement steps, pivot perturbation 1e-8, fill reported, Bunch-Kaufman pivoting)
+        for index, value in ((0, 1), (1, ORDERINGS[ordering]), (7, 2), (9, 8), (17, -1), (20, 1)):
+            pardiso.iparm[index] = value
     try:
         return np.asarray(pardiso.solve(U, b))
     except Exception as exc:  # pypardiso raises on a zero pivot
@@ -87,6 +98,7 @@ def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool) -> np.ndarray:
     finally:
         pardiso.free_memory(everything=True)
         pardiso.set_matrix_type(11)
+        pardiso.iparm[:] = 0  # PARDISO's defaults again
 
 
 def _superlu(A: sp.csr_matrix, b: np.ndarray) -> np.ndarray:
@@ -136,6 +148,7 @@ class ReducedSystem:
     n_mult: int
     solver: str  # 'pardiso', 'superlu' or 'amg'
     near_nullspace: np.ndarray | None = None
+    ordering: str = "nested dissection"  # PARDISO's (ORDERINGS)
 
     def solve(self, rtol: float = 1e-10) -> tuple[np.ndarray, dict]:
         """(u, info): info holds the solver's name, the free-dof count and the seconds."""
@@ -144,7 +157,7 @@ class ReducedSystem:
             x = _amg(self.matrix, self.rhs, rtol, self.near_nullspace)
             product = self.matrix @ x
         elif self.solver == "pardiso":
-            x = _pardiso(self.matrix, self.rhs, definite=self.n_mult == 0)
+            x = _pardiso(self.matrix, self.rhs, definite=self.n_mult == 0, ordering=self.ordering)
             product = _symmetric_product(self.matrix, x)
         else:
             x = _superlu(self.matrix, self.rhs)
@@ -168,11 +181,14 @@ def reduce_system(
     constraints: sp.spmatrix | None = None,
     solver: str = "auto",
     dof_coordinates: np.ndarray | None = None,
+    ordering: str = "nested dissection",
 ) -> ReducedSystem:
     """K u = f with u[fixed_dofs] = fixed_values and constraints @ u = 0, reduced for ``solver``
-    (see :func:`solve_constrained`)."""
+    (see :func:`solve_constrained`); ``ordering``: PARDISO's fill-reducing ordering (ORDERINGS)."""
     if solver not in SOLVERS:
         raise InputError(f"solver={solver!r} is invalid: must be one of {SOLVERS}")
+    if ordering not in ORDERINGS:
+        raise InputError(f"ordering={ordering!r} is invalid: must be one of {tuple(ORDERINGS)}")
     n = K.shape[0]
     fixed_dofs = np.unique(np.asarray(fixed_dofs, dtype=np.int64))
     if fixed_values is None:
@@ -206,7 +222,7 @@ def reduce_system(
         A = _upper_with_diagonal(A)  # PARDISO reads the upper triangle only
     elif solver == "amg" and dof_coordinates is not None:
         near_nullspace = rigid_body_modes(np.asarray(dof_coordinates, dtype=float))[free]
-    return ReducedSystem(A, rhs, free, u, n_mult, solver, near_nullspace)
+    return ReducedSystem(A, rhs, free, u, n_mult, solver, near_nullspace, ordering)
 
 
 def solve_constrained(
