@@ -76,15 +76,25 @@ def test_symmetric_product_from_the_upper_triangle():
     np.testing.assert_allclose(_symmetric_product(_upper_with_diagonal(A), x), A.toarray() @ x, rtol=1e-13)
 
 
-@pytest.mark.parametrize("solver", ["auto", "superlu"])
-def test_constrained_solve_matches_a_dense_solve(solver):
-    # a 1D chain of springs, fixed at dof 0, pulled at the far end: u_i = i F / k
-    n, k, F = 40, 250.0, 3.0
+SPRING_K, SPRING_F = 250.0, 3.0  # N/mm, N
+
+
+def _spring_chain(n: int):
+    """(K, f) of a 1D chain of n springs SPRING_K, pulled by SPRING_F at the far end: fixed at dof 0,
+    u_i = i F / k."""
+    k = SPRING_K
     main = np.full(n, 2 * k)
     main[-1] = k
     K = sp.diags([main, -k * np.ones(n - 1), -k * np.ones(n - 1)], [0, 1, -1], format="csr")
     f = np.zeros(n)
-    f[-1] = F
+    f[-1] = SPRING_F
+    return K, f
+
+
+@pytest.mark.parametrize("solver", ["auto", "superlu"])
+def test_constrained_solve_matches_a_dense_solve(solver):
+    n, k, F = 40, SPRING_K, SPRING_F
+    K, f = _spring_chain(n)
     u, info = solve_constrained(K, f, np.array([0]), solver=solver)
     np.testing.assert_allclose(u, np.arange(n) * F / k, rtol=1e-10)
     assert info["n_free"] == n - 1
@@ -100,12 +110,8 @@ def test_pardiso_orderings_give_the_same_solution_and_leave_its_defaults(constra
 
     from linkfinger.fea.continuum.solve import reduce_system
 
-    n, k, F = 60, 250.0, 3.0
-    main = np.full(n, 2 * k)
-    main[-1] = k
-    K = sp.diags([main, -k * np.ones(n - 1), -k * np.ones(n - 1)], [0, 1, -1], format="csr")
-    f = np.zeros(n)
-    f[-1] = F
+    n, k, F = 60, SPRING_K, SPRING_F
+    K, f = _spring_chain(n)
     C = sp.csr_matrix(([1.0, -1.0], ([0, 0], [10, 20])), shape=(1, n)) if constrained else None
     solutions = [reduce_system(K, f, np.array([0]), constraints=C, solver="pardiso", ordering=o).solve()[0]
                  for o in ("minimum degree", "nested dissection")]
