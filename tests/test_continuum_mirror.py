@@ -132,6 +132,9 @@ def test_mirror_plane_refuses_a_mesh_that_is_not_a_half():
         solve_solid(_bar(False, 4.0), PLA, support, [], mirror=MirrorPlane(2, 0.0))
     with pytest.raises(InputError, match="no boundary face lies on the plane"):
         solve_solid(_bar(True, 4.0), PLA, support, [], mirror=MirrorPlane(2, -1.0))
+    with pytest.raises(InputError, match="support name='mirror plane' is invalid"):
+        solve_solid(_bar(True, 4.0), PLA, [PatchClamp((0.0, 0.0, 0.0), 1.0, name="mirror plane")], [],
+                    mirror=MirrorPlane())
     for axis in (3, -1, True, 1.5):
         with pytest.raises(InputError, match="MirrorPlane axis"):
             MirrorPlane(axis)

@@ -216,6 +216,9 @@ def solve_solid(
         raise InputError("supports=[] is invalid: at least one FaceClamp is needed to remove rigid-body motion")
     if mirror is not None:
         mirror.check_half(mesh)
+        if any(s.name == MIRROR_SUPPORT for s in supports):
+            raise InputError(f"support name={MIRROR_SUPPORT!r} is invalid with a MirrorPlane: the plane's own "
+                             "support has that name; name it otherwise")
     boundary = _boundary(mesh, mirror)
     basis = p2_basis(mesh)
     K = assemble_stiffness(basis, material.solid_matrix())
