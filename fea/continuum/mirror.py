@@ -4,8 +4,9 @@ to the plane on its faces there. The whole body's displacement at a mirrored poi
 image of the half's (the normal component changes sign), and so is its stress (the two shears
 that involve the normal change sign); von Mises is the same at both points.
 
-A half has half the unknowns: for P2 tetrahedra about a third of the direct solver's factor and
-time (a sparse factorisation's fill grows faster than the size).
+A half has half the unknowns, and a sparse factorisation's fill and time grow faster than the size:
+a 46k-dof half of a phalanx against its 88k-dof whole (P2 tetrahedra), a three-level mesh study took
+0.43 of the time.
 """
 
 from __future__ import annotations

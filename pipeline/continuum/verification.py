@@ -50,8 +50,8 @@ PLANE_RATIO = math.sqrt(2.0)
 # so refining the circles is what makes the levels differ. The model is the half z >= 0 of the part
 # (``solid.model_surface``: the part and its loads are mirror-symmetric about the mid-plane): the
 # default proximal's half (6,642 mm^3) meshes into 20.6k, 29.9k and 46.2k DOF, Celik's
-# (volume / N)^(1/3) 1.245, 1.087, 0.920 mm (ratios 1.15, 1.18), and the finest level solves in ~0.4
-# GB. Its bone stations agree with the whole part's study (40.1k, 57.0k and 88.2k DOF, ~0.65 GB) to
+# (volume / N)^(1/3) 1.245, 1.087, 0.920 mm (ratios 1.15, 1.18); the study's process peaks at 0.46
+# GB. Its bone stations agree with the whole part's study (40.1k, 57.0k and 88.2k DOF, 0.66 GB) to
 # 0.1-1.1 % (of the station's stress scale), and that one's with the 396k-DOF finest level of the
 # study before it (16 segments throughout, radius-edge 2 and 10 degree dihedrals, 3.5-6.5 GB) to 0.1-1 %.
 SOLID_LEVELS_H = (6.0, 4.0, 3.0)
