@@ -112,8 +112,7 @@ def corner_kts(config, pose: tuple[float, float]) -> tuple[CornerKt, ...]:
                 else:
                     kt, note = 1.0, "the lug carries no stress at this pose"
         else:
-            g = corner.geometry
-            step = (corner.kind, g.wide_thickness, g.narrow_thickness)
+            step = corner.step
             if r > 0:
                 kt = step_kt(*step, r)
         if r <= 0:

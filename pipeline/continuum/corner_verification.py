@@ -28,9 +28,8 @@ def step_study(kind: str, wide: float, narrow: float, r: float):
 def step_studies(design) -> None:
     """Every thickness step's study of ``design``, computed ahead (into the caches)."""
     for corner in corner_stations(design):
-        if corner.kind != LUG_ROOT:
-            g = corner.geometry
-            step_study(corner.kind, g.wide_thickness, g.narrow_thickness, g.fillet_radius)
+        if corner.step is not None:
+            step_study(*corner.step, corner.geometry.fillet_radius)
 
 
 def corner_rows(config, pose, studies, key) -> list[dict]:

@@ -178,6 +178,14 @@ class CornerStation:
     position: float  # mm from the member's start: the narrow side, where the fillet ends
     geometry: object  # the cad.solids LugRoot or Shoulder
 
+    @property
+    def step(self) -> tuple[str, float, float] | None:
+        """A thickness step's (kind, wide, narrow thickness in mm), which with its fillet radius fixes its
+        Kt model; None for a lug root."""
+        if self.kind == LUG_ROOT:
+            return None
+        return (self.kind, self.geometry.wide_thickness, self.geometry.narrow_thickness)
+
 
 @lru_cache(maxsize=16)
 def corner_stations(design) -> tuple[CornerStation, ...]:
