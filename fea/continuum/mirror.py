@@ -49,11 +49,14 @@ class MirrorPlane:
             raise InputError(f"mesh is invalid for {self}: it reaches x[{self.axis}] = {lowest:.6g} mm, "
                              f"below the plane at {self.offset:g} mm (give the half on its positive side)")
 
+    def on_plane(self, mesh: MeshTet) -> np.ndarray:
+        """Which vertices of ``mesh`` lie on the plane (bool, one per vertex)."""
+        return np.abs(mesh.p[self.axis] - self.offset) <= self.tolerance(mesh)
+
     def plane_faces(self, mesh: MeshTet) -> np.ndarray:
         """The half's boundary faces on the plane (inside the whole body); never empty."""
         facets = mesh.boundary_facets()
-        coordinate = mesh.p[self.axis][mesh.facets[:, facets]]
-        on = np.all(np.abs(coordinate - self.offset) <= self.tolerance(mesh), axis=0)
+        on = np.all(self.on_plane(mesh)[mesh.facets[:, facets]], axis=0)
         if not on.any():
             raise InputError(f"mesh is invalid for {self}: no boundary face lies on the plane "
                              f"x[{self.axis}] = {self.offset:g} mm (give the half cut there)")

@@ -163,9 +163,13 @@ class SolidResult(ContinuumResult):
         return {} if self.mirror is None else {"mirror": self.mirror.to_dict()}
 
 
-def _boundary(mesh: MeshTet, mirror: MirrorPlane | None) -> np.ndarray:
+def _boundary(mesh: MeshTet, mirror: MirrorPlane | None, plane: np.ndarray | None = None) -> np.ndarray:
+    """The whole body's boundary faces in ``mesh``: a half's less its faces on the plane (``plane``, if
+    found already)."""
     facets = mesh.boundary_facets()
-    return facets if mirror is None else np.setdiff1d(facets, mirror.plane_faces(mesh))
+    if mirror is None:
+        return facets
+    return np.setdiff1d(facets, mirror.plane_faces(mesh) if plane is None else plane)
 
 
 # the share of a load that a half model carries: a total (force, moment) is split between the halves,
@@ -214,12 +218,14 @@ def solve_solid(
     whole body (see ``SolidResult``)."""
     if not supports:
         raise InputError("supports=[] is invalid: at least one FaceClamp is needed to remove rigid-body motion")
+    plane = None
     if mirror is not None:
         mirror.check_half(mesh)
         if any(s.name == MIRROR_SUPPORT for s in supports):
             raise InputError(f"support name={MIRROR_SUPPORT!r} is invalid with a MirrorPlane: the plane's own "
                              "support has that name; name it otherwise")
-    boundary = _boundary(mesh, mirror)
+        plane = mirror.plane_faces(mesh)
+    boundary = _boundary(mesh, mirror, plane)
     basis = p2_basis(mesh)
     K = assemble_stiffness(basis, material.solid_matrix())
     f = np.zeros(K.shape[0])
@@ -230,8 +236,7 @@ def solve_solid(
                                   type(s).__name__))
              for s in supports]
     if mirror is not None:
-        fixed.append((MIRROR_SUPPORT, vector_dofs(basis.get_dofs(mirror.plane_faces(mesh)).all(), (mirror.axis,), 3,
-                                                  "MirrorPlane")))
+        fixed.append((MIRROR_SUPPORT, vector_dofs(basis.get_dofs(plane).all(), (mirror.axis,), 3, "MirrorPlane")))
     system = supported_system(basis, K, f, fixed, solver)
     del K  # the reduced system is all the solve needs: 77 MB less at the factorisation, 88k dofs
     u, reactions, solve_info = system.solve()

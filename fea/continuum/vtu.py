@@ -36,8 +36,7 @@ def _whole_body(mirror, mesh, disp: np.ndarray, vm: np.ndarray):
     """(points, cells, displacement, von Mises) of the half model's mesh and its mirror image, which
     share the vertices on the plane; the image's tetrahedra are renumbered to keep their orientation."""
     n = mesh.p.shape[1]
-    on_plane = np.abs(mesh.p[mirror.axis] - mirror.offset) <= mirror.tolerance(mesh)
-    off = np.flatnonzero(~on_plane)
+    off = np.flatnonzero(~mirror.on_plane(mesh))
     image = np.arange(n)  # each vertex's image: itself on the plane, a new vertex elsewhere
     image[off] = n + np.arange(off.size)
     points = np.vstack([mesh.p.T, mirror.reflect(mesh.p[:, off]).T])
