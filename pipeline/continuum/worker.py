@@ -54,10 +54,11 @@ def worker_threads():
 @contextmanager
 def report_threads():
     """While the worker runs: this process's libraries get the other half of the cores (unless the user
-    set any of their thread counts, then they are left as set). On 2 cores, one thread each instead of
-    two beside the worker made the cold report 2.3 s faster (23.5-27.1 s against 26.0-29.3 s,
-    alternating). OpenBLAS is loaded already (with NumPy), so it is limited in place
-    (``threadpoolctl``); MKL and OpenMP, loaded later with PARDISO, read the variables."""
+    set any of their thread counts, then they are left as set). On 2 cores, with the three variables
+    set to 1 for the whole run, the cold report took 23.5-27.1 s against 26.0-29.3 s (alternating);
+    this limit in place of them was within the host's noise (28.0 s against 28.8 s, means of 3).
+    OpenBLAS is loaded already (with NumPy), so it is limited in place (``threadpoolctl``); MKL and
+    OpenMP, loaded later with PARDISO, read the variables."""
     if any(name in os.environ for name in THREAD_VARIABLES):
         yield
         return

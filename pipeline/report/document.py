@@ -77,8 +77,8 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
         tick()
         return section
 
-    # the worker starts now: it imports, cuts its sections, meshes its models and studies the thickness
-    # steps while this process sweeps the poses
+    # the worker starts now: it imports, cuts its sections and meshes its models while this process
+    # sweeps the poses
     with verification_worker(config) if worker is None else nullcontext(worker) as worker:
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
