@@ -115,12 +115,15 @@ def _area_and_modulus(polygons) -> tuple[float, float]:
 class _Member:
     """Cuts of one straight member of a solid, memoised by station."""
 
-    def __init__(self, solid, start, end, name, half_depth=None, printed=None):
+    def __init__(self, solid, start, end, name, half_depth=None, printed=None, cuts=None):
+        """``cuts``: the memo of this member's cuts by station, shared with the same member taken
+        solid or as printed (the cut is the solid's either way; only the section made of it differs)."""
         self.solid, self.name, self.half_depth, self.printed = solid, name, half_depth, printed
         self.a = np.asarray(start, dtype=float)
         self.length = float(np.linalg.norm(np.asarray(end, dtype=float) - self.a))
         self.axis = (np.asarray(end, dtype=float) - self.a) / self.length
-        self._polygons, self._sections, self._by_geometry = {}, {}, {}
+        self._polygons = {} if cuts is None else cuts
+        self._sections, self._by_geometry = {}, {}
 
     def polygons(self, s: float):
         """The cut at s mm from the start, or None where a hole splits it."""
@@ -304,26 +307,37 @@ def part_points(linkage) -> dict[str, dict[str, np.ndarray]]:
 
 
 @lru_cache(maxsize=16)
+def _member_cuts(design) -> dict:
+    """(member, role) -> that member's cuts by station: one memo for the solid and the printed
+    sections of ``design`` (the report takes both: the sweep as printed, the continuum's comparisons solid)."""
+    return {}
+
+
+@lru_cache(maxsize=16)
 def _members(design, printed: tuple | None) -> dict:
     """The frame's members of ``design``, each with its memoised cuts: shared by every mesh of the
     design (a mesh study's levels cut mostly the same stations, and scan the same profiles)."""
     parts = solids.build_parts(design)
     points = part_points(design.linkage)
     half_lug = design.parts.lug_radius
+    cuts = _member_cuts(design)
+
+    def member(part, start, end, role, half_depth):
+        name = f"{start}{end}"
+        return _Member(parts[part], points[part][start], points[part][end], name, half_depth, printed,
+                       cuts.setdefault((name, role), {}))
+
     bones, arms = {}, {}
     for part, (start, end) in BONES.items():
-        pts = points[part]
         # stresses within the bone's depth: beyond it are the lugs and the pad, members of their own
         # (the arms, the tip offset) whose fibres are not the bone's. Stiffness from the whole cut,
         # the weakest near each element's ends and middle: the pad does stiffen the distal bone, but
         # a short stub of lug is not a bone fibre in bending (the continuum's sag agrees within 5 %)
-        bones[part] = (_Member(parts[part], pts[start], pts[end], f"{start}{end}", design.parts.boss_radius, printed),
-                       _Member(parts[part], pts[start], pts[end], f"{start}{end}", printed=printed))
+        bones[part] = (member(part, start, end, "bone", design.parts.boss_radius),
+                       member(part, start, end, "whole", None))
         for arm_start, arm_end in ARMS[part]:
-            name = f"{arm_start}{arm_end}"
-            arms[name] = _Member(parts[part], pts[arm_start], pts[arm_end], name, half_lug, printed)
-    pts = points["distal"]
-    tip = _Member(parts["distal"], pts["J"], pts["K"], "JK", half_lug, printed)
+            arms[f"{arm_start}{arm_end}"] = member(part, arm_start, arm_end, "arm", half_lug)
+    tip = member("distal", "J", "K", "arm", half_lug)
     return {"bones": bones, "arms": arms, "tip": tip}
 
 
