@@ -30,6 +30,7 @@ from functools import lru_cache
 from linkfinger.cad.solids_joint_cuts import FORK_SLOT_BOTTOM, TONGUE_SHOULDER
 from linkfinger.fea.continuum.stepped_bar import SlottedBar, SteppedBar, shoulder_kt
 from linkfinger.fea.stress import max_von_mises
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.continuum import plane
 from linkfinger.pipeline.continuum.gate_models import gate_models
 from linkfinger.pipeline.finger.load_case import DEPTH_SAMPLES
@@ -85,7 +86,9 @@ def _local_thickness(design, corner) -> float:
     return min(corner.geometry.thickness, bone)
 
 
-@lru_cache(maxsize=8)
+# on disk: the report's worker lists these factors beside its mesh studies, after the main process
+# computed them for the gate (~2.6 s, mostly the three plane models and the frame at the pose)
+@cache.persistent("corner-kts", maxsize=8)
 def corner_kts(config, pose: tuple[float, float]) -> tuple[CornerKt, ...]:
     """Every corner station's factor at ``pose`` (lug roots: measured there; steps: geometric)."""
     design = config.design
