@@ -198,7 +198,9 @@ def test_a_worker_that_dies_is_an_analysis_error():
 def test_preparing_stops_once_the_pose_is_known():
     from linkfinger.pipeline.config.loader import load_config
     from linkfinger.pipeline.continuum import plane, solid
+    from linkfinger.pipeline.continuum.corner_verification import step_study
     from linkfinger.pipeline.continuum.verification import prepare_verification
+    from linkfinger.pipeline.finger.sections import corner_stations
 
     config = load_config(None, ["linkage.AB=41"])  # a design no other test meshed in this process
     # meshes made: the caches' misses (a new design misses every time)
@@ -208,6 +210,13 @@ def test_preparing_stops_once_the_pose_is_known():
     assert sizes() == before
     asked = []
     prepare_verification(config, stop=lambda: asked.append(1) and False)
-    # the solid sections, 3 parts x 3 plane levels, the proximal's 3 solid levels
-    assert len(asked) == 1 + 9 + 3
+    # 3 parts x 3 plane levels, the proximal's 3 solid levels, then each thickness step's study (the
+    # default finger has a tongue shoulder and a fork's slot bottom)
+    steps = [c for c in corner_stations(config.design) if c.step is not None]
+    assert len(steps) >= 2
+    assert len(asked) == 9 + 3 + len(steps)
     assert sizes() == (before[0] + 9, before[1] + 3)
+    for corner in steps:  # in this process's memo now: no new study
+        misses = step_study.cache_info().misses
+        step_study(*corner.step, corner.geometry.fillet_radius)
+        assert step_study.cache_info().misses == misses

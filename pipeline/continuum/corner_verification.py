@@ -10,6 +10,8 @@ singular (a sharp corner: the peak grows at every refinement, no Kt exists) or u
 
 from __future__ import annotations
 
+from functools import partial
+
 from linkfinger.cad.solids_joint_cuts import FORK_SLOT_BOTTOM
 from linkfinger.fea.continuum.stepped_bar import shoulder_kt_study
 from linkfinger.fea.convergence import judge_peak
@@ -25,11 +27,10 @@ def step_study(kind: str, wide: float, narrow: float, r: float):
     return shoulder_kt_study(bar(kind, wide, narrow, r), "tension")
 
 
-def step_studies(design) -> None:
-    """Every thickness step's study of ``design``, computed ahead (into the caches)."""
-    for corner in corner_stations(design):
-        if corner.step is not None:
-            step_study(*corner.step, corner.geometry.fillet_radius)
+def step_study_steps(design) -> list:
+    """Every thickness step's study of ``design``, each as a call that computes it (into the caches)."""
+    return [partial(step_study, *corner.step, corner.geometry.fillet_radius)
+            for corner in corner_stations(design) if corner.step is not None]
 
 
 def corner_rows(config, pose, studies, key) -> list[dict]:

@@ -32,12 +32,12 @@ from linkfinger.fea.convergence import representative_h, run_study
 from linkfinger.pipeline import cache
 from linkfinger.pipeline.continuum import plane, sag, solid
 from linkfinger.pipeline.continuum import stations as st
-from linkfinger.pipeline.continuum.corner_verification import corner_rows
+from linkfinger.pipeline.continuum.corner_verification import corner_rows, step_study_steps
 from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
 from linkfinger.pipeline.continuum.loads import ROUND_OFF, frame_state, part_material
 from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.convergence import frame_convergence
-from linkfinger.pipeline.finger.sweep import model_sections, worst_pose
+from linkfinger.pipeline.finger.sweep import worst_pose
 from linkfinger.pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0
@@ -127,8 +127,10 @@ def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: b
 def plane_level_h(level: int) -> float:
     """The 2D study's mesh size at ``level``. h is the size-field parameter: every local size (global,
     at holes) scales with it, so the ratio is exactly PLANE_RATIO (Celik's (area / N)^(1/2) departs
-    from it on the coarsest level, where the 12-segment minimum of the small holes takes over)."""
-    return H_COARSE / PLANE_RATIO**level
+    from it on the coarsest level, where the 12-segment minimum of the small holes takes over).
+    Rounded to 12 digits, so level 2 is 1 mm exactly: the gate's mesh (``gate_models.H_GATE``), whose
+    stored solutions the study then reads."""
+    return float(f"{H_COARSE / PLANE_RATIO**level:.12g}")
 
 
 def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
@@ -210,18 +212,20 @@ def _width_averaged_von_mises(result, stations, parts, samples: int = 15) -> lis
 
 def prepare_verification(config, levels: int = 3, stop=lambda: False) -> None:
     """What :func:`verification` needs that does not depend on the pose, computed ahead (in this
-    process's caches): the solid sections of the frame and the meshes of the mesh studies. The report
+    process's caches): the meshes of the mesh studies, then the thickness steps' studies. The report
     runs it in its worker while the pose sweep finds the pose; ``stop()`` is asked between the steps,
     true once the pose is known (the rest is then computed where it is needed, or not at all when the
     verification is read from the cache)."""
-    # not the joint stops: the report's sweep finds them first (and stores them on disk for this process)
-    steps = [partial(model_sections, config, as_printed=False)]
+    # not the joint stops nor the frame's sections: the report's sweep makes them at the same time (and
+    # stores them on disk, where this process finds them once the sweep has sent the pose)
+    steps = []
     solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
     for part in PART_NAMES:
         steps += [partial(plane.part_mesh, config.design, part, plane_level_h(level)) for level in range(levels)]
         if part in solid_parts:
             steps += [partial(solid.mesh_solid, config.design, part, h, n)
                       for h, n in zip(solid_levels(config.design, part), SOLID_LEVELS_SEGMENTS)]
+    steps += step_study_steps(config.design)
     for step in steps:
         if stop():
             return
