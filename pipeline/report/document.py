@@ -7,6 +7,7 @@ import json
 import os
 import shutil
 import tempfile
+from concurrent.futures import ThreadPoolExecutor
 from contextlib import nullcontext
 from importlib import metadata
 from pathlib import Path
@@ -14,8 +15,8 @@ from pathlib import Path
 from linkfinger.pipeline import cache
 from linkfinger.pipeline.advice import advise
 from linkfinger.pipeline.config.loader import Config, differences, parameters_hash, to_mapping
-from linkfinger.pipeline.continuum.corner_verification import step_studies
 from linkfinger.pipeline.continuum.worker import FRAME_STUDY_LEVELS, verification_worker
+from linkfinger.pipeline.finger.convergence import study_sections
 from linkfinger.pipeline.output import json_safe, prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
 from linkfinger.pipeline.report.convergence import convergence_section
@@ -79,18 +80,24 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
 
     # the worker starts now: it imports, cuts its sections and meshes its models while this process
     # sweeps the poses
-    with verification_worker(config) if worker is None else nullcontext(worker) as worker:
+    with verification_worker(config) if worker is None else nullcontext(worker) as worker, \
+            ThreadPoolExecutor(max_workers=1) as beside:
         # each analysis is a pure function of the configuration (and of the slicer, for the readiness):
         # a report run again on an unchanged design reads them from the disk cache (pipeline.cache)
         detail, result_sweep = cached_pose_sweep(config)
         pose = (result_sweep.worst.CD, result_sweep.worst.DG)
         worker.verify(pose)
-        # the strength first: its plane models at the pose are the ones the worker's corner rows read
-        # last, from the disk cache, instead of solving them a second time
+        # the print checks in a thread, after the sweep has built the solids: the slicer runs (their own
+        # processes, ~3 s) then go on beside the strength instead of keeping this process waiting
+        readying = beside.submit(cached_readiness, config, slice_parts=True)
+        # the strength first: its corner factors (the plane models at the pose) are the ones the worker's
+        # corner rows read last, from the disk cache, instead of solving them a second time
         strength = cached_strength(config, result_sweep)
-        if cache.enabled():  # likewise, ahead of the worker's corner rows (which read them from the cache)
-            step_studies(config.design)
-        ready = cached_readiness(config, slice_parts=True)
+        if cache.enabled():
+            # the sections of the worker's two finest frame levels (its study's dearest part, ~1.5 s):
+            # cut here, the worker reads them from the disk cache, and the two processes end together
+            study_sections(config, FRAME_STUDY_LEVELS, first=FRAME_STUDY_LEVELS - 2)
+        ready = readying.result()
         kt = strength.hole_kt
         verdict = decide(config, result_sweep, strength, ready if config.check.require_print_ready else None)
         sections = [
