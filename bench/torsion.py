@@ -56,7 +56,7 @@ def shape_table():
     print(f"{'shape':26s} {'across':>6s} {'elements':>8s} {'J err':>10s} {'tau err':>10s} {'ms':>7s}")
     for name, (outer, holes, J, spt) in SHAPES.items():
         for across in (2, 3, 4, 5, 6, 8):
-            torsion._saint_venant.cache_clear()
+            torsion.clear_cache()
             start = time.perf_counter()
             r = torsion.saint_venant(outer, holes, elements_across=across)
             ms = 1e3 * (time.perf_counter() - start)
@@ -72,7 +72,7 @@ def finger_table():
     config = load_config()
     meshes = finger_sections(config.design, config.fea.elements_per_bone)
     sections = {id(s): s for m in [*meshes.bones.values(), *meshes.arms.values(), meshes.tip] for s in m.sections}
-    torsion._saint_venant.cache_clear()
+    torsion.clear_cache()
     start = time.perf_counter()
     default = [torsion.section_torsion(s) for s in sections.values()]
     seconds = time.perf_counter() - start

@@ -42,8 +42,8 @@ import shapely
 
 from .errors import InputError
 
-__all__ = ["TorsionConstant", "saint_venant", "section_torsion", "DEFAULT_ELEMENTS_ACROSS", "OutOfPlaneSection",
-           "with_out_of_plane"]
+__all__ = ["TorsionConstant", "saint_venant", "saint_venant_many", "section_torsion", "section_torsions",
+           "DEFAULT_ELEMENTS_ACROSS", "OutOfPlaneSection", "with_out_of_plane"]
 
 DEFAULT_ELEMENTS_ACROSS = 5
 # reference-triangle points where the shear is sampled: the P2 element's nodes
@@ -69,19 +69,52 @@ class TorsionConstant:
     elements: int
 
 
-def saint_venant(outer, holes=(), *, elements_across: float = DEFAULT_ELEMENTS_ACROSS,
-                 mesh_size: float | None = None) -> TorsionConstant:
-    """St Venant torsion of the simple polygon ``outer`` with polygon ``holes`` ((x, y) mm, either
-    orientation, closing point optional). ``mesh_size`` (mm) overrides the default maximum element
-    edge 2A/P / ``elements_across`` (module docstring). Results are cached per polygon."""
+def _check_mesh_arguments(elements_across, mesh_size) -> tuple[float, float | None]:
     if isinstance(elements_across, bool) or not (isinstance(elements_across, (int, float))
                                                  and math.isfinite(elements_across) and elements_across > 0):
         raise InputError(f"elements_across = {elements_across!r} is out of range: must be a finite number > 0")
     if mesh_size is not None and (isinstance(mesh_size, bool) or not isinstance(mesh_size, (int, float))
                                   or not (math.isfinite(mesh_size) and mesh_size > 0)):
         raise InputError(f"mesh_size = {mesh_size!r} mm is out of range: must be finite and > 0")
-    key = (_key("outer", outer), tuple(_key(f"holes[{i}]", h) for i, h in enumerate(holes)))
-    return _saint_venant(*key, float(elements_across), None if mesh_size is None else float(mesh_size))
+    return float(elements_across), None if mesh_size is None else float(mesh_size)
+
+
+def saint_venant(outer, holes=(), *, elements_across: float = DEFAULT_ELEMENTS_ACROSS,
+                 mesh_size: float | None = None) -> TorsionConstant:
+    """St Venant torsion of the simple polygon ``outer`` with polygon ``holes`` ((x, y) mm, either
+    orientation, closing point optional). ``mesh_size`` (mm) overrides the default maximum element
+    edge 2A/P / ``elements_across`` (module docstring). Results are cached per polygon."""
+    return saint_venant_many([(outer, holes)], elements_across=elements_across, mesh_size=mesh_size)[0]
+
+
+def saint_venant_many(polygons, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS,
+                      mesh_size: float | None = None) -> list[TorsionConstant]:
+    """:func:`saint_venant` of each (outer, holes) of ``polygons``. The ones not cached yet are solved
+    together, as one system of disjoint meshes: the same meshes and solutions as one by one (each
+    block is its own polygon's), without scikit-fem's fixed cost per problem (~7 ms, most of the
+    time of a small section)."""
+    across, size = _check_mesh_arguments(elements_across, mesh_size)
+    keys = [(_key("outer", outer), tuple(_key(f"holes[{i}]", h) for i, h in enumerate(holes)))
+            for outer, holes in polygons]
+    missing = list(dict.fromkeys(k for k in keys if (*k, across, size) not in _CACHE))
+    found = {k: _CACHE[(*k, across, size)] for k in keys if (*k, across, size) in _CACHE}
+    if missing:
+        found.update(zip(missing, _solve(missing, across, size)))
+        for k in missing:
+            _CACHE[(*k, across, size)] = found[k]
+        while len(_CACHE) > CACHE_SIZE:  # the oldest first
+            del _CACHE[next(iter(_CACHE))]
+    return [found[k] for k in keys]
+
+
+def clear_cache() -> None:
+    """Forget every cached result (``bench/torsion.py`` times them afresh)."""
+    _CACHE.clear()
+
+
+# (outer, holes, elements_across, mesh_size) -> TorsionConstant, oldest first
+_CACHE: dict = {}
+CACHE_SIZE = 4096
 
 
 def _key(label, ring) -> tuple:
@@ -99,35 +132,59 @@ def _key(label, ring) -> tuple:
     return tuple((float(x), float(y)) for x, y in points)
 
 
-@functools.lru_cache(maxsize=1024)
-def _saint_venant(outer, holes, elements_across, mesh_size) -> TorsionConstant:
-    from skfem import Basis, ElementTriP2, condense, solve
+def _solve(keys, elements_across, mesh_size) -> list[TorsionConstant]:
+    """The warping problem of every (outer, holes) of ``keys`` on one mesh of disjoint parts (each
+    polygon's mesh about its own centroid), omega pinned at each part's first node; J, the polar
+    moment and the peak shear summed and searched part by part."""
+    from skfem import Basis, ElementTriP2, MeshTri
 
     from .continuum.meshing import mesh_polygon
+    from .continuum.solve import solve_constrained
 
-    region = shapely.Polygon(outer, holes)
-    if not region.is_valid or region.area <= 0.0:
-        raise InputError(f"torsion section is invalid ({shapely.is_valid_reason(region)}): the outer ring must "
-                         "not cross itself and holes must lie inside it without overlapping")
-    centroid = np.array(region.centroid.coords[0])
-    rings = [np.asarray(r, dtype=float) - centroid for r in (outer, *holes)]
-    h = mesh_size if mesh_size is not None else 2.0 * region.area / region.length / elements_across
-    mesh = mesh_polygon(rings[0], rings[1:], h=h)
+    meshes, centroids, sizes = [], [], []
+    for outer, holes in keys:
+        region = shapely.Polygon(outer, holes)
+        if not region.is_valid or region.area <= 0.0:
+            raise InputError(f"torsion section is invalid ({shapely.is_valid_reason(region)}): the outer ring must "
+                             "not cross itself and holes must lie inside it without overlapping")
+        centroid = np.array(region.centroid.coords[0])
+        rings = [np.asarray(r, dtype=float) - centroid for r in (outer, *holes)]
+        h = mesh_size if mesh_size is not None else 2.0 * region.area / region.length / elements_across
+        meshes.append(mesh_polygon(rings[0], rings[1:], h=h))
+        centroids.append(centroid)
+        sizes.append(h)
+    nodes = np.cumsum([0] + [m.p.shape[1] for m in meshes])
+    cells = np.cumsum([0] + [m.t.shape[1] for m in meshes])
+    mesh = MeshTri(np.hstack([m.p for m in meshes]), np.hstack([m.t + n for m, n in zip(meshes, nodes)]))
+    part_of_cell = np.repeat(np.arange(len(meshes)), np.diff(cells))
     basis = Basis(mesh, ElementTriP2())
+    part_of_dof = np.empty(basis.N, dtype=np.int64)
+    part_of_dof[basis.element_dofs] = part_of_cell[None, :]
     laplace, warping_load, polar_moment = _forms()
     stiffness = laplace.assemble(basis)
-    omega = solve(*condense(stiffness, warping_load.assemble(basis), D=np.array([0])))
-    polar = float(polar_moment.assemble(basis))   # exact: the mesh is the polygon, P2 quadrature
-    J = polar - float(omega @ (stiffness @ omega))
+    # a P2 vertex's dof is its node's index: each part's first node pins its warping's constant
+    # many parts: PARDISO where installed (SuperLU took 1.5-2x longer on 200 parts); one small part:
+    # SuperLU, without PARDISO's fixed cost per call
+    omega, _ = solve_constrained(stiffness, warping_load.assemble(basis), nodes[:-1],
+                                 solver="superlu" if len(meshes) == 1 else "auto", ordering="minimum degree")
+    parts = len(meshes)
+    polar = np.bincount(part_of_cell, polar_moment.elemental(basis), parts)  # exact: P2 quadrature
+    J = polar - np.bincount(part_of_dof, omega * (stiffness @ omega), parts)
     sampler = Basis(mesh, ElementTriP2(), quadrature=(_SAMPLES, np.full(_SAMPLES.shape[1], 1.0 / 12.0)))
     d_omega = sampler.interpolate(omega).grad
     x, y = np.asarray(sampler.global_coordinates())
-    tau = np.hypot(d_omega[0] - y, d_omega[1] + x) / J
-    k = np.unravel_index(int(np.argmax(tau)), tau.shape)
-    return TorsionConstant(J=float(J), shear_per_torque=float(tau[k]),
-                           max_location=(float(x[k] + centroid[0]), float(y[k] + centroid[1])),
-                           polar_moment=float(polar), centroid=(float(centroid[0]), float(centroid[1])),
-                           mesh_size=float(h), elements=int(mesh.t.shape[1]))
+    tau = np.hypot(d_omega[0] - y, d_omega[1] + x) / J[part_of_cell][:, None]
+    out = []
+    for k in range(parts):
+        cut = slice(cells[k], cells[k + 1])
+        e, q = np.unravel_index(int(np.argmax(tau[cut])), tau[cut].shape)
+        e += cells[k]
+        out.append(TorsionConstant(J=float(J[k]), shear_per_torque=float(tau[e, q]),
+                                   max_location=(float(x[e, q] + centroids[k][0]), float(y[e, q] + centroids[k][1])),
+                                   polar_moment=float(polar[k]),
+                                   centroid=(float(centroids[k][0]), float(centroids[k][1])),
+                                   mesh_size=float(sizes[k]), elements=int(meshes[k].t.shape[1])))
+    return out
 
 
 @functools.cache
@@ -182,6 +239,14 @@ def section_torsion(section, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS
                            max_location=parts[k].max_location, polar_moment=float(section.I + section.Iy),
                            centroid=tuple(section.centroid), mesh_size=min(p.mesh_size for p in parts),
                            elements=sum(p.elements for p in parts))
+
+
+def section_torsions(sections, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS) -> list[TorsionConstant]:
+    """:func:`section_torsion` of each of ``sections``, their polygons solved together
+    (:func:`saint_venant_many`): for the many stations of a frame."""
+    saint_venant_many([ring for section in sections if not hasattr(getattr(section, "shape", None), "R")
+                       for ring in getattr(section, "polygons", ())], elements_across=elements_across)
+    return [section_torsion(section, elements_across=elements_across) for section in sections]
 
 
 @dataclass(frozen=True)

@@ -102,6 +102,37 @@ def test_cache_and_mesh_control():
         saint_venant([(0, 0), (1, 1), (1, 0), (0, 1)])
 
 
+def test_many_sections_solved_together_match_the_series_and_one_by_one():
+    from linkfinger.fea import torsion
+
+    rectangles = [(4.0 * aspect, 4.0) for aspect in (1, 2, 10)]
+    polygons = [([(10 * k, 0), (10 * k + a, 0), (10 * k + a, b), (10 * k, b)], []) for k, (a, b) in enumerate(rectangles)]
+    polygons.append((ngon(256, 5.0), [ngon(128, 3.0)]))  # an annulus: J = pi (R^4 - r^4) / 2
+    polygons.append(polygons[0])  # a repeat is the same result
+    torsion.clear_cache()
+    together = torsion.saint_venant_many(polygons)
+    assert together[-1] is together[0]
+    for result, (a, b) in zip(together, rectangles):
+        J, spt = rectangle_series(a, b)
+        assert result.J == pytest.approx(J, rel=5e-3) and result.shear_per_torque == pytest.approx(spt, rel=5e-3)
+    assert together[3].J == pytest.approx(math.pi * (5**4 - 3**4) / 2, rel=5e-3)
+    assert together[1].centroid == pytest.approx((10 + 4.0, 2.0), abs=1e-12)  # each part about its own
+    torsion.clear_cache()
+    for result, (outer, holes) in zip(together, polygons):  # each block is its own polygon's problem
+        alone = saint_venant(outer, holes)
+        assert alone is not result
+        assert alone.J == pytest.approx(result.J, rel=1e-10)
+        assert alone.shear_per_torque == pytest.approx(result.shear_per_torque, rel=1e-9)
+        assert alone.max_location == pytest.approx(result.max_location, abs=1e-9)
+        assert (alone.elements, alone.mesh_size) == (result.elements, result.mesh_size)
+    # the sections' form: cached, so section_torsion then reads the same results
+    sections = [polygon_section(outer, holes) for outer, holes in polygons[:3]]
+    assert [t.J for t in torsion.section_torsions(sections)] == \
+        [section_torsion(s).J for s in sections]
+    with pytest.raises(InputError, match="holes\\[0\\]"):
+        torsion.saint_venant_many([polygons[0], (polygons[0][0], [[(0, 0), (1, 1)]])])
+
+
 def test_section_properties_Iy_and_J():
     sec = rectangle(6.0, 10.0)
     assert sec.Iy == pytest.approx(10 * 6**3 / 12, rel=1e-12)

@@ -234,11 +234,13 @@ def solve_constrained(
     solver: str = "auto",
     rtol: float = 1e-10,
     dof_coordinates: np.ndarray | None = None,
+    ordering: str = "nested dissection",
 ) -> tuple[np.ndarray, dict]:
     """Solve K u = f with u[fixed_dofs] = fixed_values and constraints @ u = 0.
 
-    dof_coordinates (dim, N) of the scalar nodes lets CG+AMG use rigid-body modes.
+    dof_coordinates (dim, N) of the scalar nodes lets CG+AMG use rigid-body modes; ``ordering``:
+    PARDISO's fill-reducing ordering (ORDERINGS).
 
     Returns (u, info) where info holds solver name, free-dof count and seconds.
     """
-    return reduce_system(K, f, fixed_dofs, fixed_values, constraints, solver, dof_coordinates).solve(rtol)
+    return reduce_system(K, f, fixed_dofs, fixed_values, constraints, solver, dof_coordinates, ordering).solve(rtol)

@@ -46,7 +46,7 @@ from linkfinger.fea.errors import FrameError
 from linkfinger.fea.out_of_plane import OutOfPlaneLoads, solve_out_of_plane
 from linkfinger.fea.solver import solve
 from linkfinger.fea.stress_3d import combined_von_mises
-from linkfinger.fea.torsion import section_torsion, with_out_of_plane
+from linkfinger.fea.torsion import section_torsion, section_torsions, with_out_of_plane
 from linkfinger.pipeline.cases.fork_torsion import cheek_stresses, couple_share, fork_section
 from linkfinger.pipeline.errors import AnalysisError
 from linkfinger.pipeline.finger.frame import PINS
@@ -94,6 +94,12 @@ class _Lateral:
         self.allowable, self.why = lateral_allowable(config)
         self.factors = factors or {}
         self._stress_sections = {}
+        # every section's torsion in one batched solve (~200 of them; one by one, scikit-fem's fixed
+        # cost per problem was most of the time): _stress_section and _solve then read the cache
+        meshes = [*sections.bones.values(), *sections.arms.values(), sections.tip]
+        used = [s for m in meshes for s in m.sections] + [st.section for m in meshes for e in m.stations for st in e]
+        section_torsions([s for s in {id(s): s for s in used}.values() if getattr(s, "polygons", ())],
+                         elements_across=TORSION_ELEMENTS_ACROSS)
 
     def _stress_section(self, section):
         key = id(section)
