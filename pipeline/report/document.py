@@ -94,9 +94,9 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
         # corner rows read last, from the disk cache, instead of solving them a second time
         strength = cached_strength(config, result_sweep)
         if cache.enabled():
-            # the sections of the worker's two finest frame levels (its study's dearest part, ~1.5 s):
+            # the sections of the worker's finest frame level (its study's dearest part, ~0.8 s):
             # cut here, the worker reads them from the disk cache, and the two processes end together
-            study_sections(config, FRAME_STUDY_LEVELS, first=FRAME_STUDY_LEVELS - 2)
+            study_sections(config, FRAME_STUDY_LEVELS, first=FRAME_STUDY_LEVELS - 1)
         ready = readying.result()
         kt = strength.hole_kt
         verdict = decide(config, result_sweep, strength, ready if config.check.require_print_ready else None)
