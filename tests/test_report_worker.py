@@ -220,3 +220,9 @@ def test_preparing_stops_once_the_pose_is_known():
         misses = step_study.cache_info().misses
         step_study(*corner.step, corner.geometry.fillet_radius)
         assert step_study.cache_info().misses == misses
+    # printed with sparse infill, the sweep's sections are not the solid ones the continuum compares
+    # with: the worker cuts those too, first
+    printed = load_config(None, ["linkage.AB=41", "print.infill_fraction=0.4"])
+    asked.clear()
+    prepare_verification(printed, stop=lambda: asked.append(1) and False)
+    assert len(asked) == 1 + 9 + 3 + len(steps)

@@ -184,3 +184,26 @@ def test_part_and_support_split_agrees_with_a_slice_without_support():
     ours = estimate_material(mesh, PrintSettings()).mass
     assert ours == pytest.approx(with_support.part_mass, rel=0.05)
     assert abs(ours - with_support.part_mass) < abs(ours - with_support.filament_mass)
+
+
+@pytest.mark.skipif(slicer.find_prusa_slicer() is None, reason="prusa-slicer is not on PATH")
+def test_slicing_one_part_at_a_time_gives_the_parallel_runs_figures():
+    """The report slices one part at a time (its memory peak): the same G-code figures as the three
+    slicer processes at once (to the slicer's rounding)."""
+    from linkfinger.pipeline.config.loader import load_config
+    from linkfinger.pipeline.parts.readiness import readiness
+
+    config = load_config(None)
+    parallel = readiness(config, slice_parts=True)
+    one_at_a_time = readiness(config, slice_parts=True, slicers_at_once=1)
+    for part, entry in parallel["parts"].items():
+        a, b = entry["slicer"], one_at_a_time["parts"][part]["slicer"]
+        assert a.ok and b.ok, (a.message, b.message)
+        assert a.filament_mass > 0.5 and a.print_time > 60.0
+        # PrusaSlicer's own runs of one input differ by its rounding: 0.01 g, a second of ~80 min
+        assert b.filament_mass == pytest.approx(a.filament_mass, abs=0.011)
+        assert b.print_time == pytest.approx(a.print_time, abs=2.0)
+        assert (b.part_mass, b.support_mass) == pytest.approx((a.part_mass, a.support_mass), abs=0.011)
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="slicers_at_once"):
+            readiness(config, slice_parts=True, slicers_at_once=bad)

@@ -106,7 +106,8 @@ def test_many_sections_solved_together_match_the_series_and_one_by_one():
     from linkfinger.fea import torsion
 
     rectangles = [(4.0 * aspect, 4.0) for aspect in (1, 2, 10)]
-    polygons = [([(10 * k, 0), (10 * k + a, 0), (10 * k + a, b), (10 * k, b)], []) for k, (a, b) in enumerate(rectangles)]
+    polygons = [([(10 * k, 0), (10 * k + a, 0), (10 * k + a, b), (10 * k, b)], [])
+                for k, (a, b) in enumerate(rectangles)]
     polygons.append((ngon(256, 5.0), [ngon(128, 3.0)]))  # an annulus: J = pi (R^4 - r^4) / 2
     polygons.append(polygons[0])  # a repeat is the same result
     torsion.clear_cache()

@@ -37,7 +37,8 @@ from linkfinger.pipeline.continuum.hole_kt import hole_kt_factors
 from linkfinger.pipeline.continuum.loads import ROUND_OFF, frame_state, part_material
 from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.convergence import frame_convergence
-from linkfinger.pipeline.finger.sweep import worst_pose
+from linkfinger.pipeline.finger.sweep import model_sections, worst_pose
+from linkfinger.pipeline.modes.strength import printed_walls
 from linkfinger.pipeline.output import write_atomic
 
 H_COARSE = 2.0  # mm, 2D study level 0
@@ -216,9 +217,10 @@ def prepare_verification(config, levels: int = 3, stop=lambda: False) -> None:
     runs it in its worker while the pose sweep finds the pose; ``stop()`` is asked between the steps,
     true once the pose is known (the rest is then computed where it is needed, or not at all when the
     verification is read from the cache)."""
-    # not the joint stops nor the frame's sections: the report's sweep makes them at the same time (and
-    # stores them on disk, where this process finds them once the sweep has sent the pose)
-    steps = []
+    # not the joint stops nor the frame's sections, when the sweep's are the solid ones: the report's
+    # sweep makes them at the same time (and stores them on disk, where this process finds them once
+    # the sweep has sent the pose)
+    steps = [] if printed_walls(config) is None else [partial(model_sections, config, as_printed=False)]
     solid_parts = SOLID_PARTS if config.fea.solid_verification else ()
     for part in PART_NAMES:
         steps += [partial(plane.part_mesh, config.design, part, plane_level_h(level)) for level in range(levels)]

@@ -15,18 +15,22 @@ from linkfinger.pipeline.output import prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
 
 
-def readiness(config, slice_parts: bool = False, progress: bool = False) -> dict:
+def readiness(config, slice_parts: bool = False, progress: bool = False, slicers_at_once: int | None = None) -> dict:
     """Print-readiness of every part in its chosen orientation, plus the joint clearances.
 
     With ``slice_parts``, PrusaSlicer (when on PATH) slices each part in that orientation, with
-    support where the part has overhangs, for its own time and filament estimate.
+    support where the part has overhangs, for its own time and filament estimate: up to
+    ``slicers_at_once`` slicer processes at a time (default one a part; ~85 MB each).
     """
+    if slicers_at_once is not None and (isinstance(slicers_at_once, bool) or not isinstance(slicers_at_once, int)
+                                        or slicers_at_once < 1):
+        raise ValueError(f"slicers_at_once = {slicers_at_once!r} must be an integer >= 1")  # a caller's bug
     design = config.design
     settings = config.print_settings  # the filament density resolved from the material
     parts, slicing = {}, {}
     # the slicer runs in its own processes: start each part as soon as it is checked and measure
     # the clearances meanwhile
-    with ThreadPoolExecutor(max_workers=len(PARTS)) as pool, \
+    with ThreadPoolExecutor(max_workers=slicers_at_once or len(PARTS)) as pool, \
             progress_bar("print-readiness", len(PARTS) + 1, quiet=not progress) as tick:
         for part in PARTS:
             tick()

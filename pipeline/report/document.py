@@ -88,8 +88,9 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
         pose = (result_sweep.worst.CD, result_sweep.worst.DG)
         worker.verify(pose)
         # the print checks in a thread, after the sweep has built the solids: the slicer runs (their own
-        # processes, ~3 s) then go on beside the strength instead of keeping this process waiting
-        readying = beside.submit(cached_readiness, config, slice_parts=True)
+        # processes) then go on beside the strength instead of keeping this process waiting. One at a
+        # time: beside the worker's 3D study, three at once (~85 MB each) took the peak past 1 GB
+        readying = beside.submit(cached_readiness, config, slice_parts=True, slicers_at_once=1)
         # the strength first: its corner factors (the plane models at the pose) are the ones the worker's
         # corner rows read last, from the disk cache, instead of solving them a second time
         strength = cached_strength(config, result_sweep)
