@@ -200,9 +200,10 @@ def test_slicing_one_part_at_a_time_gives_the_parallel_runs_figures():
         a, b = entry["slicer"], one_at_a_time["parts"][part]["slicer"]
         assert a.ok and b.ok, (a.message, b.message)
         assert a.filament_mass > 0.5 and a.print_time > 60.0
-        # PrusaSlicer's own runs of one input differ by its rounding: 0.01 g, a second of ~80 min
+        # PrusaSlicer's own runs of one input differ: by its rounding of the grams (0.01 g), and its
+        # print time by a few seconds (1 s and 3 s of ~70-80 min seen, in runs one after the other)
         assert b.filament_mass == pytest.approx(a.filament_mass, abs=0.011)
-        assert b.print_time == pytest.approx(a.print_time, abs=2.0)
+        assert b.print_time == pytest.approx(a.print_time, rel=2e-3)
         assert (b.part_mass, b.support_mass) == pytest.approx((a.part_mass, a.support_mass), abs=0.011)
     for bad in (0, 1.5, True):
         with pytest.raises(ValueError, match="slicers_at_once"):
