@@ -210,6 +210,12 @@ def _forms():
     return laplace, warping_load, polar_moment
 
 
+def _is_annulus(section) -> bool:
+    """A (hollow) circle, ``fea.sections._AnnulusShape``: its torsion is the closed form."""
+    shape = getattr(section, "shape", None)
+    return hasattr(shape, "R") and hasattr(shape, "r")
+
+
 def section_torsion(section, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS) -> TorsionConstant:
     """Torsion of a :class:`fea.sections.Section`: exact for a (hollow) circle, else from its polygons.
 
@@ -219,8 +225,8 @@ def section_torsion(section, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS
     shear per torque is the largest of n_k * tau_k / J. Raises AttributeError for a section given by
     its properties only (so ``hasattr(section, "J")`` is False for it).
     """
-    shape = getattr(section, "shape", None)
-    if hasattr(shape, "R") and hasattr(shape, "r"):     # a (hollow) circle, fea.sections._AnnulusShape
+    if _is_annulus(section):
+        shape = section.shape
         J = 2.0 * section.I
         cx, cy = section.centroid
         return TorsionConstant(J=J, shear_per_torque=shape.R / J, max_location=(cx + shape.R, cy), polar_moment=J,
@@ -244,7 +250,7 @@ def section_torsion(section, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS
 def section_torsions(sections, *, elements_across: float = DEFAULT_ELEMENTS_ACROSS) -> list[TorsionConstant]:
     """:func:`section_torsion` of each of ``sections``, their polygons solved together
     (:func:`saint_venant_many`): for the many stations of a frame."""
-    saint_venant_many([ring for section in sections if not hasattr(getattr(section, "shape", None), "R")
+    saint_venant_many([ring for section in sections if not _is_annulus(section)
                        for ring in getattr(section, "polygons", ())], elements_across=elements_across)
     return [section_torsion(section, elements_across=elements_across) for section in sections]
 
