@@ -11,17 +11,32 @@ import contextlib
 import html
 import io
 import json
+import math
 import re
 
 import pytest
 
 from linkfinger.pipeline.advice import advise
+from linkfinger.pipeline.advice.search import AIM
 from linkfinger.pipeline.cli.main import main
 from linkfinger.pipeline.config.loader import apply_override, load_config
 from linkfinger.pipeline.verdict import MARGIN, evaluate
 
 CHEAP = ['check.cases=["pinch"]', "fea.sweep_grid=7", "fea.solid_verification=false"]
 FAILING = CHEAP + ["parts.tongue_width=6"]
+# The failing design's two smallest changes are within 2 % of each other (tongue 6 -> ~7.4 mm, 0.23 of
+# its value; X 33 -> ~40.8 MPa, 0.24): which one wins moves with the Kt's last digits, so the tests
+# check the rule (the smallest relative change the full gate confirms) rather than pin the winner.
+RAISES = {"parts.tongue_width": "raise parts.tongue_width from 6 to ",
+          "material.in_layer_strength": "raise material.in_layer_strength from 33 (automatic) to "}
+
+
+def _upper(needed: float, base: float) -> float:
+    """The largest value the search may give for a parameter the FoS is proportional to (the
+    strength): it stops with the fast FoS at most 3 x AIM above the target, then rounds the change
+    up to two significant digits."""
+    change = needed * (1.0 + 3 * AIM) - base
+    return base + change + 10.0 ** (math.floor(math.log10(change)) - 1)
 
 
 def _args(overrides):
@@ -52,7 +67,7 @@ def test_the_verdict_box_is_the_same_in_stdout_markdown_html_and_json(failing):
     fos, governing = f"{box['fos']:.2f}", box["governing"]
     assert fos == "1.62" and governing["load_case"] == "pinch" and governing["mode"] == "hole peak (Kt)"
     change = box["change"]["text"]
-    assert change.startswith("raise parts.tongue_width from 6 to ")
+    assert change.startswith(RAISES[failing["advice"]["suggestion"]["parameter"]])
     # stdout: the report's path, then the box's lines
     out = failing["stdout"]
     assert out[0].startswith("report written to ") and out[0].split()[3].endswith("report.html")
@@ -80,7 +95,8 @@ def test_the_verdict_box_is_the_same_in_stdout_markdown_html_and_json(failing):
 def test_the_suggested_change_passes_when_re_run_and_half_of_it_fails(failing):
     s = failing["advice"]["suggestion"]
     config = failing["config"]
-    assert s["parameter"] == "parts.tongue_width" and s["from"] == 6.0 and s["to"] > 6.0
+    assert s["parameter"] in RAISES and s["from"] == {"parts.tongue_width": 6.0}.get(s["parameter"], 33.0)
+    assert s["to"] > s["from"]
     assert s["fos_before"] == pytest.approx(failing["doc"]["verdict"]["fos"])
     rerun = evaluate(apply_override(config, s["parameter"], s["to"]))
     assert rerun.fos >= config.check.min_fos and rerun.passed
@@ -118,7 +134,20 @@ def test_the_strength_sensitivity_is_the_closed_form(failing):
     # FoS proportional to X: X needed = 33 x 2 / FoS, rounded up to two digits of the change
     needed = 33.0 * 2.0 / advice["base_fos"]
     value = _entry(advice, "material.in_layer_strength")["estimate"]["value"]
-    assert needed <= value <= needed + 0.1
+    assert needed <= value <= _upper(needed, 33.0)
+
+
+def test_the_suggestion_is_the_smallest_confirmed_change(failing):
+    """Both the geometry (the tongue) and the material (X) pass when raised; the suggestion is the
+    one with the smaller change relative to its value, the other an alternative, each confirmed by
+    a full re-run."""
+    advice = failing["advice"]
+    confirmed = [advice["suggestion"], *advice["alternatives"]]
+    assert {c["parameter"] for c in confirmed} >= set(RAISES)
+    relative = [abs(c["to"] - c["from"]) / c["from"] for c in confirmed]
+    assert relative[0] == min(relative)
+    for c in confirmed:
+        assert c["verified"] and c["fos_after"] >= failing["config"].check.min_fos
 
 
 def test_a_design_with_margin_gets_no_suggestion(capsys):
@@ -149,7 +178,8 @@ def test_a_marginal_design_is_told_how_to_get_the_margin_back():
     advice = advise(config, verdict, keys=("material.in_layer_strength",))
     s = advice["suggestion"]
     assert advice["target_fos"] == pytest.approx(MARGIN * 2.6)
-    assert 33.0 * advice["target_fos"] / verdict.fos <= s["to"] <= 33.0 * advice["target_fos"] / verdict.fos + 0.1
+    needed = 33.0 * advice["target_fos"] / verdict.fos
+    assert needed <= s["to"] <= _upper(needed, 33.0)
     assert s["fos_after"] >= advice["target_fos"]
     assert s["fos_after"] == pytest.approx(verdict.fos * s["to"] / 33.0, rel=1e-6)
     boxed = verdict.with_advice(advice).box()
