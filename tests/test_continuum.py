@@ -61,6 +61,33 @@ def test_einsum_stiffness_matches_stock_scikit_fem_2d_and_3d():
     assert abs(K3 - stock3).max() <= 1e-10 * abs(stock3).max()
 
 
+def test_element_stresses_from_the_displacement_gradient_equal_the_strain_displacement_route():
+    """The recovery forms the strains from the displacement gradient (never B, 120 MB at the 3D
+    study's finest level): the same stresses as B u_e, then D, for a random field on P2 triangles
+    and tetrahedra, at the dofs and at the quadrature points."""
+    from skfem import CellBasis, MeshTri
+
+    from linkfinger.fea.continuum.assembly import shape_gradients, strain_displacement, vector_element_dofs
+    from linkfinger.fea.continuum.recovery import element_nodal_stress, quadrature_stress
+
+    rng = np.random.default_rng(7)
+    for mesh, D in ((MeshTri.init_tensor(np.linspace(0, 3, 5), np.linspace(0, 1, 3)), PLA.plane_stress_matrix()),
+                    (MeshTet.init_tensor(np.linspace(0, 2, 3), np.linspace(0, 1, 3), np.linspace(0, 1, 2)),
+                     PLA.solid_matrix())):
+        basis = p2_basis(mesh)
+        u = rng.standard_normal(mesh.dim() * basis.N)
+        ref = basis.elem.doflocs.T
+        at_dofs = CellBasis(mesh, basis.elem, quadrature=(ref, np.ones(ref.shape[1])))
+        dphi = np.array([at_dofs.basis[a][0].grad for a in range(at_dofs.Nbfun)])
+        by_b = np.einsum("st,tjeq,je->sqe", D, strain_displacement(dphi), u[vector_element_dofs(at_dofs)])
+        nodal = element_nodal_stress(basis, u, D)
+        assert nodal.shape == by_b.shape and np.allclose(nodal, by_b, rtol=0, atol=1e-12 * abs(by_b).max())
+        by_b_q = np.einsum("st,tjeq,je->seq", D, strain_displacement(shape_gradients(basis)),
+                           u[vector_element_dofs(basis)])
+        _, quad_stress = quadrature_stress(basis, u, D)
+        assert np.allclose(quad_stress, by_b_q, rtol=0, atol=1e-12 * abs(by_b_q).max())
+
+
 @pytest.mark.parametrize(
     "call, fragment",
     [

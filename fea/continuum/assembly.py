@@ -49,6 +49,18 @@ def strain_displacement(dphi: np.ndarray) -> np.ndarray:
     return B.reshape((S.shape[0], nbfun * dim) + dphi.shape[2:])
 
 
+def strains(dphi: np.ndarray, element_dofs: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Voigt strains (nstr, nel, nq) of the interleaved displacement ``u`` from the scalar gradients
+    dphi[a, k, nel, nq] and the scalar dofs (Nbfun, nel): the displacement gradient first, never B,
+    which for P2 tetrahedra at 10 points is 1800 numbers an element (120 MB at the 3D study's finest level,
+    8.5k tetrahedra; 300 MB for 20k)."""
+    nbfun, dim = dphi.shape[:2]
+    nodal = u.reshape(-1, dim)[element_dofs]  # (Nbfun, nel, dim)
+    gradient = np.einsum("akeq,aec->ckeq", dphi, nodal)  # du_c / dx_k
+    S = _strain_map(dim)
+    return np.stack([sum(gradient[c, k] for c, k in zip(*np.nonzero(S[s]))) for s in range(S.shape[0])])
+
+
 def vector_element_dofs(basis: CellBasis) -> np.ndarray:
     """Global vector dofs per element, shape (Nbfun * dim, nel)."""
     dim = basis.mesh.dim()

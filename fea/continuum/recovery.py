@@ -11,7 +11,7 @@ import numpy as np
 from skfem import CellBasis
 
 from ..errors import InputError
-from .assembly import strain_displacement, vector_element_dofs
+from .assembly import strain_displacement, strains, vector_element_dofs
 
 
 def _locate(mesh, points: np.ndarray) -> np.ndarray:
@@ -44,9 +44,7 @@ def quadrature_stress(basis: CellBasis, u: np.ndarray, D: np.ndarray) -> tuple[n
     """(coordinates (dim, nel, nq), stress (nstr, nel, nq)) at the basis' quadrature points."""
     from .assembly import shape_gradients
 
-    B = strain_displacement(shape_gradients(basis))  # (nstr, nloc, nel, nq)
-    ue = u[vector_element_dofs(basis)]
-    stress = np.einsum("st,tjeq,je->seq", D, B, ue)
+    stress = np.tensordot(D, strains(shape_gradients(basis), basis.element_dofs, u), axes=1)
     return np.asarray(basis.global_coordinates()), stress
 
 
@@ -55,9 +53,7 @@ def element_nodal_stress(basis: CellBasis, u: np.ndarray, D: np.ndarray) -> np.n
     ref = basis.elem.doflocs.T  # (dim, Nbfun) reference coordinates of the dofs
     at_dofs = CellBasis(basis.mesh, basis.elem, quadrature=(ref, np.ones(ref.shape[1])))
     dphi = np.array([at_dofs.basis[a][0].grad for a in range(at_dofs.Nbfun)])  # (Nbfun, dim, nel, nq)
-    B = strain_displacement(dphi)  # (nstr, nloc, nel, nq)
-    ue = u[vector_element_dofs(at_dofs)]  # (nloc, nel)
-    return np.einsum("st,tjeq,je->sqe", D, B, ue)
+    return np.tensordot(D, strains(dphi, at_dofs.element_dofs, u), axes=1).transpose(0, 2, 1)
 
 
 def averaged_nodal_stress(basis: CellBasis, element_values: np.ndarray) -> np.ndarray:
