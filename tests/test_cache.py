@@ -180,7 +180,9 @@ def test_a_finger_with_every_load_scaled_reuses_every_plane_model(own_cache):
     first = gate_models(base, POSE)["parts"]
     entries = _entries(own_cache)
     second = gate_models(scaled, POSE)["parts"]
-    assert _entries(own_cache) == entries
+    # the only new entry is the frame at the pose (its loads are the design's); no plane model
+    added = sorted(set(_entries(own_cache)) - set(entries))
+    assert [path.parent.parent.name for path in added] == ["frame-state"] and set(entries) <= set(_entries(own_cache))
     for part, (geometry, _, result) in second.items():
         assert result.solver_info["cache"] == "hit", part
         hole = geometry.holes[0]

@@ -1,8 +1,10 @@
 """The plane models the gate measures its stress concentrations on: each phalanx at one pose.
 
-One plane-stress solve per part at ``H_GATE`` (the verification study's level 1), its mesh refined at
-the pin and loop holes and at the lug-root fillets (as on the study's level 0), loaded by the frame's
-forces at the pose. The hole Kt and the lug-root Kt both read it; cached per (configuration, pose).
+One plane-stress solve per part at ``H_GATE``, its mesh refined at the pin and loop holes and at the
+lug-root fillets, loaded by the frame's forces at the pose. The hole Kt and the lug-root Kt both read
+it; cached per (configuration, pose), and on disk with the other plane solutions (``solutions``). It is
+the mesh of the verification study's finest level: at the sweep's worst pose, the study the report's
+worker makes there reads the gate's solutions instead of solving them again.
 """
 
 from __future__ import annotations
@@ -13,10 +15,7 @@ from linkfinger.cad.solids_profiles import PART_NAMES
 from linkfinger.pipeline.continuum import plane
 from linkfinger.pipeline.continuum.loads import frame_state, part_material
 
-H_GATE = 1.0  # mm: global mesh size of the gate's plane models (the verification study's level 1)
-# the lug-root fillets as on the study's level 0 (r / 4): the governing corners' peaks there are
-# within 0.2 % of the finest level's on the default design, at 0.6 s less per check
-CORNER_H_GATE = 2.0
+H_GATE = 1.0  # mm: global mesh size of the gate's plane models (the verification study's finest level)
 
 
 @lru_cache(maxsize=8)
@@ -27,6 +26,5 @@ def gate_models(config, pose: tuple[float, float]) -> dict:
     parts = {}
     for part in PART_NAMES:
         geometry = plane.plane_geometry(config.design, part)
-        parts[part] = (geometry, loads[part], plane.solve_part(config.design, geometry, loads[part], material, H_GATE,
-                                                                     CORNER_H_GATE))
+        parts[part] = (geometry, loads[part], plane.solve_part(config.design, geometry, loads[part], material, H_GATE))
     return {"frame": (result, frame_result), "parts": parts}

@@ -20,6 +20,7 @@ from linkfinger.cad import kinematics
 from linkfinger.cad.solids_profiles import PART_FRAME, PART_NAMES
 from linkfinger.fea.continuum import IsotropicMaterial
 from linkfinger.fea.solver import solve
+from linkfinger.pipeline import cache
 from linkfinger.pipeline.finger.load_case import analyse_pose, materials
 from linkfinger.pipeline.finger.sections import part_points
 from linkfinger.pipeline.finger.sweep import model_sections
@@ -179,6 +180,13 @@ def part_material(config) -> IsotropicMaterial:
 def frame_state(config, pose):
     """(PoseResult, FrameResult, part -> PartLoads) at pose (CD, DG), on solid sections: what the
     solid continuum models are compared with (their Kt are ratios to this frame's stress)."""
+    return _frame_state(config, (float(pose[0]), float(pose[1])))
+
+
+# on disk: the report's main process needs it first (the gate's plane models at the pose), and its
+# worker then reads it instead of analysing the pose again (~0.5-1 s)
+@cache.persistent("frame-state", maxsize=8)
+def _frame_state(config, pose: tuple[float, float]):
     sections = model_sections(config, as_printed=False)
     result = analyse_pose(config, sections, *pose)
     frame_result = solve(result.model.frame)

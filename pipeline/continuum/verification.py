@@ -128,8 +128,10 @@ def _mesh_study(levels: int, solve_level, measure, refinement_ratio, progress: b
 def plane_level_h(level: int) -> float:
     """The 2D study's mesh size at ``level``. h is the size-field parameter: every local size (global,
     at holes) scales with it, so the ratio is exactly PLANE_RATIO (Celik's (area / N)^(1/2) departs
-    from it on the coarsest level, where the 12-segment minimum of the small holes takes over)."""
-    return H_COARSE / PLANE_RATIO**level
+    from it on the coarsest level, where the 12-segment minimum of the small holes takes over).
+    Rounded to 12 digits, so level 2 is 1 mm exactly: the gate's mesh (``gate_models.H_GATE``), whose
+    stored solutions the study then reads."""
+    return float(f"{H_COARSE / PLANE_RATIO**level:.12g}")
 
 
 def plane_study(config, part: str, loads, stations, levels: int = 3, progress: bool = False, bone=None):
