@@ -94,14 +94,14 @@ def saint_venant_many(polygons, *, elements_across: float = DEFAULT_ELEMENTS_ACR
     block is its own polygon's), without scikit-fem's fixed cost per problem (~7 ms, most of the
     time of a small section)."""
     across, size = _check_mesh_arguments(elements_across, mesh_size)
-    keys = [(_key("outer", outer), tuple(_key(f"holes[{i}]", h) for i, h in enumerate(holes)))
+    keys = [(_key("outer", outer), tuple(_key(f"holes[{i}]", h) for i, h in enumerate(holes)), across, size)
             for outer, holes in polygons]
-    missing = list(dict.fromkeys(k for k in keys if (*k, across, size) not in _CACHE))
-    found = {k: _CACHE[(*k, across, size)] for k in keys if (*k, across, size) in _CACHE}
+    found = {k: _CACHE[k] for k in keys if k in _CACHE}
+    missing = list(dict.fromkeys(k for k in keys if k not in found))
     if missing:
-        found.update(zip(missing, _solve(missing, across, size)))
+        found.update(zip(missing, _solve([k[:2] for k in missing], across, size)))
         for k in missing:
-            _CACHE[(*k, across, size)] = found[k]
+            _CACHE[k] = found[k]
         while len(_CACHE) > CACHE_SIZE:  # the oldest first
             del _CACHE[next(iter(_CACHE))]
     return [found[k] for k in keys]
@@ -139,7 +139,7 @@ def _solve(keys, elements_across, mesh_size) -> list[TorsionConstant]:
     from skfem import Basis, ElementTriP2, MeshTri
 
     from .continuum.meshing import mesh_polygon
-    from .continuum.solve import solve_constrained
+    from .continuum.solve import MINIMUM_DEGREE, solve_constrained
 
     meshes, centroids, sizes = [], [], []
     for outer, holes in keys:
@@ -166,7 +166,7 @@ def _solve(keys, elements_across, mesh_size) -> list[TorsionConstant]:
     # many parts: PARDISO where installed (SuperLU took 1.5-2x longer on 200 parts); one small part:
     # SuperLU, without PARDISO's fixed cost per call
     omega, _ = solve_constrained(stiffness, warping_load.assemble(basis), nodes[:-1],
-                                 solver="superlu" if len(meshes) == 1 else "auto", ordering="minimum degree")
+                                 solver="superlu" if len(meshes) == 1 else "auto", ordering=MINIMUM_DEGREE)
     parts = len(meshes)
     polar = np.bincount(part_of_cell, polar_moment.elemental(basis), parts)  # exact: P2 quadrature
     J = polar - np.bincount(part_of_dof, omega * (stiffness @ omega), parts)

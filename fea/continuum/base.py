@@ -24,7 +24,7 @@ from .recovery import (
     stress_at_points,
 )
 from .results import PeakStress, peak_in_disc, validate_components
-from .solve import ReducedSystem, reduce_system
+from .solve import MINIMUM_DEGREE, NESTED_DISSECTION, ReducedSystem, reduce_system
 
 _P2 = {MeshTri: ElementTriP2, MeshTet: ElementTetP2}
 
@@ -64,9 +64,8 @@ class SupportedSystem:
         residual[self.dofs] = self.rows @ u - self.f
         reactions: dict[str, tuple[float, ...]] = {}
         for name, dofs in self.supports:
-            r = np.zeros_like(residual)
-            r[dofs] = residual[dofs]
-            total = r.reshape(-1, self.dim).sum(axis=0)
+            dofs = np.unique(dofs)  # interleaved: a dof's component is its index mod dim
+            total = np.bincount(dofs % self.dim, weights=residual[dofs], minlength=self.dim)
             old = reactions.get(name, (0.0,) * self.dim)
             reactions[name] = tuple(float(a + b) for a, b in zip(old, total))
         info["n_dofs"] = self.n_dofs
@@ -91,7 +90,7 @@ def supported_system(
     fixed = [sel for _, sel in supports if not sp.issparse(sel)]
     C = sp.vstack(rows).tocsr() if rows else None
     fixed_dofs = np.concatenate(fixed) if fixed else np.zeros(0, dtype=np.int64)
-    ordering = "minimum degree" if basis.mesh.dim() == 2 else "nested dissection"  # see solve.ORDERINGS
+    ordering = MINIMUM_DEGREE if basis.mesh.dim() == 2 else NESTED_DISSECTION  # see solve.ORDERINGS
     system = reduce_system(K, f, fixed_dofs, constraints=C, solver=solver, dof_coordinates=basis.doflocs,
                            ordering=ordering)
     dofs_of = [(name, np.unique(sp.csr_matrix(sel).indices) if sp.issparse(sel) else np.asarray(sel))

@@ -29,7 +29,8 @@ AUTO_AMG_DOFS = 30_000
 # factor has 4.20M entries against 4.22M, solved in 0.47 s against 0.60 s, and the report's 15
 # plane-stress solves took 5.9 s against 7.0 s (means of 5 alternating runs). In 3D it fills more
 # (38M against 32M entries at 88k dofs) and is slower.
-ORDERINGS = {"nested dissection": 2, "minimum degree": 0}
+NESTED_DISSECTION, MINIMUM_DEGREE = "nested dissection", "minimum degree"
+ORDERINGS = {NESTED_DISSECTION: 2, MINIMUM_DEGREE: 0}  # PARDISO's default first
 
 
 def _have(module: str) -> bool:
@@ -73,7 +74,7 @@ def _malloc_trim():
     return getattr(libc, "malloc_trim", None)
 
 
-def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool, ordering: str = "nested dissection") -> np.ndarray:
+def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool, ordering: str = NESTED_DISSECTION) -> np.ndarray:
     """Solve A x = b with PARDISO from A's upper triangle U (``_upper_with_diagonal``)."""
     from pypardiso.scipy_aliases import pypardiso_solver as pardiso
 
@@ -85,7 +86,7 @@ def _pardiso(U: sp.csr_matrix, b: np.ndarray, definite: bool, ordering: str = "n
     # file system for libmkl_rt (~1.4 s). Symmetric storage (upper triangle):
     # mtype 2 = SPD, -2 = symmetric indefinite (saddle point); restored to 11 after.
     pardiso.set_matrix_type(2 if definite else -2)
-    if ordering != "nested dissection":
+    if ordering != NESTED_DISSECTION:
         # iparm[0] = 1: the values given are used, so PARDISO's defaults for symmetric matrices are set
         # too (max 2 refinement steps, pivot perturbation 1e-8, fill reported, Bunch-Kaufman pivoting)
         for index, value in ((0, 1), (1, ORDERINGS[ordering]), (7, 2), (9, 8), (17, -1), (20, 1)):
@@ -148,7 +149,7 @@ class ReducedSystem:
     n_mult: int
     solver: str  # 'pardiso', 'superlu' or 'amg'
     near_nullspace: np.ndarray | None = None
-    ordering: str = "nested dissection"  # PARDISO's (ORDERINGS)
+    ordering: str = NESTED_DISSECTION  # PARDISO's (ORDERINGS)
 
     def solve(self, rtol: float = 1e-10) -> tuple[np.ndarray, dict]:
         """(u, info): info holds the solver's name, the free-dof count and the seconds."""
@@ -181,7 +182,7 @@ def reduce_system(
     constraints: sp.spmatrix | None = None,
     solver: str = "auto",
     dof_coordinates: np.ndarray | None = None,
-    ordering: str = "nested dissection",
+    ordering: str = NESTED_DISSECTION,
 ) -> ReducedSystem:
     """K u = f with u[fixed_dofs] = fixed_values and constraints @ u = 0, reduced for ``solver``
     (see :func:`solve_constrained`); ``ordering``: PARDISO's fill-reducing ordering (ORDERINGS)."""
@@ -234,7 +235,7 @@ def solve_constrained(
     solver: str = "auto",
     rtol: float = 1e-10,
     dof_coordinates: np.ndarray | None = None,
-    ordering: str = "nested dissection",
+    ordering: str = NESTED_DISSECTION,
 ) -> tuple[np.ndarray, dict]:
     """Solve K u = f with u[fixed_dofs] = fixed_values and constraints @ u = 0.
 
