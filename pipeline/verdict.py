@@ -302,13 +302,14 @@ def slicer_identity() -> str:
 
 
 def cached_readiness(config, slice_parts: bool = False, progress: bool = False,
-                     slicers_at_once: int | None = None) -> dict:
+                     slicers_at_once: int | None = None, stop=None) -> dict:
     """:func:`readiness`, from the disk cache when computed before. Keyed by the parts, their printing
-    and their material (its density) only, and by the slicer when it is run: a changed load reads it back."""
+    and their material (its density) only, and by the slicer when it is run: a changed load reads it back.
+    A stopped readiness (``stop``) raises and stores nothing."""
     key = (config.design, config.printer, config.material) + ((slicer_identity(),) if slice_parts else ())
     return cache.cached("readiness-sliced" if slice_parts else "readiness", repr(key),
                         lambda: readiness(config, slice_parts=slice_parts, progress=progress,
-                                          slicers_at_once=slicers_at_once))
+                                          slicers_at_once=slicers_at_once, stop=stop))
 
 
 def evaluate(config, progress: bool = False, sweep_result=None, ready: dict | None = None) -> Verdict:

@@ -208,3 +208,64 @@ def test_slicing_one_part_at_a_time_gives_the_parallel_runs_figures():
     for bad in (0, 1.5, True):
         with pytest.raises(ValueError, match="slicers_at_once"):
             readiness(config, slice_parts=True, slicers_at_once=bad)
+
+
+def test_a_stopped_readiness_slices_no_further_part(monkeypatch):
+    """The report runs the readiness in a thread beside its strength analysis; when that fails, the
+    readiness is stopped: the slicer run under way ends, the queued ones never start."""
+    import threading
+    import time
+
+    import linkfinger.pipeline.parts.readiness as readiness_module
+    from linkfinger.pipeline.config.loader import load_config
+
+    stop, started = threading.Event(), []
+
+    def slow_slice(mesh, settings, extra_args=()):
+        started.append(time.perf_counter())
+        stop.set()  # the caller fails while the first part is being sliced
+        time.sleep(0.5)
+        return slicer.SliceResult(True, True, "sliced")
+
+    monkeypatch.setattr(readiness_module, "slice_mesh", slow_slice)
+    config = load_config(None)
+    with pytest.raises(readiness_module.ReadinessStopped):
+        readiness_module.readiness(config, slice_parts=True, slicers_at_once=1, stop=stop)
+    assert len(started) == 1
+    # not stopped: every part is sliced
+    stop, started = threading.Event(), []
+    monkeypatch.setattr(readiness_module, "slice_mesh", lambda mesh, settings, extra_args=():
+                        started.append(1) or slicer.SliceResult(True, True, "sliced"))
+    done = readiness_module.readiness(config, slice_parts=True, slicers_at_once=1, stop=stop)
+    assert len(started) == 3 and all(e["slicer"].ok for e in done["parts"].values())
+
+
+def test_a_report_that_fails_in_its_strength_stops_its_readiness(monkeypatch, tmp_path):
+    """build_sections sets the readiness thread's stop event when the strength analysis raises."""
+    import threading
+
+    import linkfinger.pipeline.report.document as document
+    from linkfinger.pipeline.config.loader import load_config
+    from linkfinger.pipeline.errors import AnalysisError
+    from linkfinger.pipeline.parts.readiness import ReadinessStopped
+
+    seen = {}
+
+    def readiness_waiting_for_stop(config, slice_parts=False, progress=False, slicers_at_once=None, stop=None):
+        seen["stopped"] = stop.wait(30.0)
+        raise ReadinessStopped("stopped")
+
+    def failing_strength(config, sweep):
+        raise AnalysisError("strength failed")
+
+    class Worker:
+        def verify(self, pose):
+            pass
+
+    monkeypatch.setattr(document, "cached_readiness", readiness_waiting_for_stop)
+    monkeypatch.setattr(document, "cached_strength", failing_strength)
+    config = load_config(overrides=["fea.sweep_grid=3"])
+    with pytest.raises(AnalysisError, match="strength failed"):
+        document.build_sections(config, tmp_path, worker=Worker())
+    assert seen["stopped"] is True and not any(t.name.startswith("ThreadPoolExecutor") and t.is_alive()
+                                               for t in threading.enumerate())

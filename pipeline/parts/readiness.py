@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import TimeoutError as FutureTimeout
 from pathlib import Path
 
 from linkfinger.cad import export
@@ -15,12 +16,23 @@ from linkfinger.pipeline.output import prepare_directory, write_atomic
 from linkfinger.pipeline.progress import progress_bar
 
 
-def readiness(config, slice_parts: bool = False, progress: bool = False, slicers_at_once: int | None = None) -> dict:
+class ReadinessStopped(Exception):
+    """:func:`readiness` was stopped by its caller (its ``stop`` event set) before it finished."""
+
+
+STOP_POLL_S = 0.1  # s: how often the readiness looks at its stop event while it waits for a slicer run
+
+
+def readiness(config, slice_parts: bool = False, progress: bool = False, slicers_at_once: int | None = None,
+              stop=None) -> dict:
     """Print-readiness of every part in its chosen orientation, plus the joint clearances.
 
     With ``slice_parts``, PrusaSlicer (when on PATH) slices each part in that orientation, with
     support where the part has overhangs, for its own time and filament estimate: up to
     ``slicers_at_once`` slicer processes at a time (default one a part; ~85 MB each).
+    ``stop``: a ``threading.Event``; once it is set (a caller that runs this in a thread has failed),
+    no further part is checked or sliced, the slicer runs still queued are cancelled (a running one
+    ends first) and :class:`ReadinessStopped` is raised.
     """
     if slicers_at_once is not None and (isinstance(slicers_at_once, bool) or not isinstance(slicers_at_once, int)
                                         or slicers_at_once < 1):
@@ -28,11 +40,19 @@ def readiness(config, slice_parts: bool = False, progress: bool = False, slicers
     design = config.design
     settings = config.print_settings  # the filament density resolved from the material
     parts, slicing = {}, {}
+
+    def check_stop():
+        if stop is not None and stop.is_set():
+            for future in slicing.values():
+                future.cancel()
+            raise ReadinessStopped("print readiness stopped by its caller")
+
     # the slicer runs in its own processes: start each part as soon as it is checked and measure
     # the clearances meanwhile
     with ThreadPoolExecutor(max_workers=slicers_at_once or len(PARTS)) as pool, \
             progress_bar("print-readiness", len(PARTS) + 1, quiet=not progress) as tick:
         for part in PARTS:
+            check_stop()
             tick()
             mesh = export.part_mesh(design, part)
             choice, report = check_printability_in_best_orientation(mesh, settings)
@@ -41,10 +61,17 @@ def readiness(config, slice_parts: bool = False, progress: bool = False, slicers
                 support = ("--support-material",) if (report["overhang_area"].value or 0) > 0 else ()
                 slicing[part] = pool.submit(slice_mesh, posed(mesh, choice.transform), settings,
                                             extra_args=support)
+        check_stop()
         clearance = clearance_report(design)
         tick()
         for part, future in slicing.items():
-            parts[part]["slicer"] = future.result()
+            while True:
+                check_stop()
+                try:
+                    parts[part]["slicer"] = future.result(timeout=None if stop is None else STOP_POLL_S)
+                    break
+                except FutureTimeout:
+                    continue
     return {"parts": parts, "clearance": clearance, "sliced": slice_parts}
 
 

@@ -7,6 +7,7 @@ import json
 import os
 import shutil
 import tempfile
+import threading
 from concurrent.futures import ThreadPoolExecutor
 from contextlib import nullcontext
 from importlib import metadata
@@ -90,14 +91,19 @@ def build_sections(config: Config, out: Path, tick=lambda: None, worker=None) ->
         # the print checks in a thread, after the sweep has built the solids: the slicer runs (their own
         # processes) then go on beside the strength instead of keeping this process waiting. One at a
         # time: beside the worker's 3D study, three at once (~85 MB each) took the peak past 1 GB
-        readying = beside.submit(cached_readiness, config, slice_parts=True, slicers_at_once=1)
-        # the strength first: its corner factors (the plane models at the pose) are the ones the worker's
-        # corner rows read last, from the disk cache, instead of solving them a second time
-        strength = cached_strength(config, result_sweep)
-        if cache.enabled():
-            # the sections of the worker's finest frame level (its study's dearest part, ~0.8 s):
-            # cut here, the worker reads them from the disk cache, and the two processes end together
-            study_sections(config, FRAME_STUDY_LEVELS, first=FRAME_STUDY_LEVELS - 1)
+        failed = threading.Event()  # this thread failed: the readiness thread stops too (no more slicing)
+        readying = beside.submit(cached_readiness, config, slice_parts=True, slicers_at_once=1, stop=failed)
+        try:
+            # the strength first: its corner factors (the plane models at the pose) are the ones the
+            # worker's corner rows read last, from the disk cache, instead of solving them a second time
+            strength = cached_strength(config, result_sweep)
+            if cache.enabled():
+                # the sections of the worker's finest frame level (its study's dearest part, ~0.8 s):
+                # cut here, the worker reads them from the disk cache, and the two processes end together
+                study_sections(config, FRAME_STUDY_LEVELS, first=FRAME_STUDY_LEVELS - 1)
+        except BaseException:
+            failed.set()
+            raise
         ready = readying.result()
         kt = strength.hole_kt
         verdict = decide(config, result_sweep, strength, ready if config.check.require_print_ready else None)
