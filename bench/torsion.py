@@ -71,7 +71,7 @@ def finger_table():
 
     config = load_config()
     meshes = finger_sections(config.design, config.fea.elements_per_bone)
-    sections = {id(s): s for m in [*meshes.bones.values(), *meshes.arms.values(), meshes.tip] for s in m.sections}
+    sections = {id(s): s for m in meshes.members() for s in m.sections}
     torsion.clear_cache()
     start = time.perf_counter()
     default = [torsion.section_torsion(s) for s in sections.values()]

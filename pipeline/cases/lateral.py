@@ -96,7 +96,7 @@ class _Lateral:
         self._stress_sections = {}
         # every section's torsion in one batched solve (~200 of them; one by one, scikit-fem's fixed
         # cost per problem was most of the time): _stress_section and _solve then read the cache
-        meshes = [*sections.bones.values(), *sections.arms.values(), sections.tip]
+        meshes = sections.members()
         used = [s for m in meshes for s in m.sections] + [st.section for m in meshes for e in m.stations for st in e]
         section_torsions([s for s in {id(s): s for s in used}.values() if getattr(s, "polygons", ())],
                          elements_across=TORSION_ELEMENTS_ACROSS)

@@ -73,6 +73,10 @@ class FingerSections:
     arms: dict  # "AC", "AE", ... -> MemberMesh, pin end first
     tip: MemberMesh  # the tip offset J-K, J end first
 
+    def members(self) -> list[MemberMesh]:
+        """Every member's mesh: the bones, the arms, then the tip offset."""
+        return [*self.bones.values(), *self.arms.values(), self.tip]
+
 
 @dataclass
 class FingerFrame:
