@@ -25,6 +25,7 @@ medians are printed (on these noisy machines, the comparison to trust).
 from __future__ import annotations
 
 import os
+import shutil
 import statistics
 import subprocess
 import sys
@@ -86,14 +87,26 @@ def _tree_memory(root: int) -> tuple[int, int]:
 LAUNCH = "import sys; from linkfinger.pipeline.cli.main import main; sys.exit(main(sys.argv[1:]))"
 
 
+def _launcher(python: str | None) -> list[str]:
+    """The command that starts linkfinger: that of the interpreter ``python``; by default the command
+    installed beside the interpreter running this script (its virtual environment's, even when that
+    is not on PATH), else the one on PATH, else this interpreter's linkfinger."""
+    if python is not None:
+        return [python, "-c", LAUNCH]
+    beside = Path(sys.executable).with_name("linkfinger")
+    if beside.is_file():
+        return [str(beside)]
+    found = shutil.which("linkfinger")
+    return [found] if found else [sys.executable, "-c", LAUNCH]
+
+
 def run_report(cache_dir: str, extra: tuple[str, ...] = (), python: str | None = None) -> tuple[float, float, float]:
     """(wall s, peak PSS GB, peak RSS-sum GB) of one `linkfinger report` in a new process (the
-    installed command, or the linkfinger of the interpreter ``python``)."""
+    installed command, or the linkfinger of the interpreter ``python``: see ``_launcher``)."""
     env = {**os.environ, "LINKFINGER_CACHE_DIR": cache_dir}
     env.pop("LINKFINGER_NO_CACHE", None)
     with tempfile.TemporaryDirectory() as out:
-        start_command = ["linkfinger"] if python is None else [python, "-c", LAUNCH]
-        command = [*start_command, "report", "--out", out, *extra]
+        command = [*_launcher(python), "report", "--out", out, *extra]
         start = time.perf_counter()
         process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env)
         peak_pss = peak_rss = 0
