@@ -194,3 +194,16 @@ def test_a_design_far_from_its_target_is_not_searched():
     assert advice["suggestion"] is None and advice["sensitivities"] == [] and advice["fast_gate"] is None
     assert f"would have to rise {12 / verdict.fos:.3g} x to 12" in advice["text"]
     assert verdict.with_advice(advice).lines[-1] == f"what to change: {advice['text']}"
+
+
+def test_a_design_with_a_zero_fos_is_told_why_nothing_is_searched():
+    """Without its joint stops the finger carries the dorsal load on nothing (FoS 0, the joint stop mode):
+    no parameter's value raises a zero capacity, and the advice says so instead of dividing by it."""
+    config = load_config(overrides=[*CHEAP[1:], "check.cases=[\"dorsal\"]", "fea.joint_stops=false"])
+    verdict = evaluate(config)
+    assert verdict.fos == 0.0 and verdict.governing.mode == "joint stop"
+    advice = advise(config, verdict)
+    assert advice["suggestion"] is None and advice["sensitivities"] == []
+    assert advice["text"].startswith("FoS 0 (joint stop at ") and "fea.joint_stops = false" in advice["text"]
+    box = verdict.with_advice(advice).box()
+    assert box["status"] == "FAIL" and box["change"]["text"] == advice["text"]

@@ -275,6 +275,12 @@ def advise(config, verdict, progress: bool = False, keys=DESIGN_PARAMETERS) -> d
         out["text"] = (f"set parts.corner_fillet_radius > 0: {', '.join(sharp)} are sharp (no Kt exists), so no "
                        "other change can make the gate pass")
         return out
+    if verdict.fos <= 0.0:
+        # a mode that carries nothing (a joint with no stop for its load): scaling a parameter scales zero
+        unmodelled = "" if config.fea.joint_stops else "; fea.joint_stops = false leaves the CAD's joint stops out"
+        out["text"] = (f"FoS 0 ({verdict.governs}): a capacity of zero, which no parameter's value raises; the "
+                       f"design or the model must change (not searched){unmodelled}")
+        return out
     if not verdict.fos * HOPELESS >= target:
         out["text"] = (f"FoS {verdict.fos:.3g} would have to rise {target / verdict.fos:.3g} x to {target:g}: "
                        f"more than one parameter changed by up to a factor {MAX_FACTOR:g} gives (about "
