@@ -193,3 +193,17 @@ def test_the_stress_label_is_off_the_members(figures, fea):
         member_box = path.get_extents(ax.collections[1].get_transform())
         assert not label.get_window_extent(renderer).overlaps(member_box)
     assert not [t for t in ax.texts if t.get_text().strip()]  # no free text in the plot area
+
+
+def test_the_sweep_map_says_it_is_the_frame_fos_and_marks_its_lowest_pose(fea, figures):
+    """The map is the beam-stress FoS of the paper's case (the verdict's FoS adds the Kt and the other
+    cases, so it is lower): the title and colour bar say so, and the marked worst is the sweep's lowest
+    pose (grid and refinement)."""
+    _, result_sweep = fea
+    fig = figures["fea_sweep"]
+    ax = fig.axes[0]
+    assert ax.get_title().startswith("Frame safety factor of the paper's load case")
+    assert fig.axes[1].get_ylabel().startswith("frame safety factor")
+    lowest = min(p.fos for p in [*result_sweep.grid, *result_sweep.refined])
+    labels = [t.get_text() for t in ax.get_legend().get_texts()]
+    assert f"worst frame FoS {lowest:.2f} at CD {result_sweep.worst.CD:.2f}" in " ".join(labels)

@@ -155,7 +155,7 @@ def fea_section(config, detail, result_sweep, kt: dict, verdict) -> Section:
             "every pair of string lengths (CD, DG) in the stroke box is reachable. "
             + sweep_text(result_sweep)[0].upper() + sweep_text(result_sweep)[1:] + ".",
             "",
-            "![Safety factor over every reachable pose](figures/fea_sweep.png)",
+            "![Frame safety factor of the paper's load case over every reachable pose](figures/fea_sweep.png)",
             "",
             f"The {len(lowest)} lowest poses of the grid:",
             "",

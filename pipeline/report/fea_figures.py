@@ -91,19 +91,22 @@ def sweep_figure(sweep, min_fos: float) -> Figure:
     fig = Figure(figsize=(8, 6), layout="constrained")
     ax = fig.subplots()
     mesh = ax.pcolormesh(pip, dip, finite, shading="gouraud", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label="safety factor (allowable / max von Mises)")
+    fig.colorbar(mesh, ax=ax, label="frame safety factor (allowable / max beam von Mises)")
     if np.nanmin(finite) < min_fos < np.nanmax(finite):
         ax.contour(pip, dip, finite, levels=[min_fos], colors="tab:red", linewidths=2)
         ax.plot([], [], color="tab:red", lw=2, label=f"FoS = {min_fos:g} (required)")
     worst = sweep.worst
     # the worst pose is often a corner of the box: unclipped, the marker shows whole there
     ax.plot([worst.pip_deg], [worst.dip_deg], "X", ms=14, color="tab:red", mec="white", clip_on=False, zorder=5,
-            label=f"worst: FoS {worst.fos:.2f} at CD {worst.CD:.2f}, DG {worst.DG:.2f} mm")
+            label=f"worst frame FoS {worst.fos:.2f} at CD {worst.CD:.2f}, DG {worst.DG:.2f} mm")
     ax.plot(pip.diagonal(), dip.diagonal(), ":", color="white", lw=1.5, label="strings pulled together (CD = DG)")
     ax.set_xlabel("PIP joint angle (deg; 180 = straight)")
     ax.set_ylabel("DIP joint angle (deg; 180 = straight)")
     ax.invert_xaxis()
     ax.invert_yaxis()
     ax.legend(fontsize=8, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, frameon=False)
-    ax.set_title(f"Safety factor over every reachable pose ({n} × {m} grid, refined at the minimum)")
+    # the map is the paper's case in beam stress; the gate's FoS (the verdict) is lower where a Kt or
+    # another load case governs: the title says which, so the two numbers do not seem to disagree
+    ax.set_title(f"Frame safety factor of the paper's load case over every reachable pose\n"
+                 f"({n} × {m} grid, refined at the minimum; the gate adds the Kt and the other cases)")
     return fig
