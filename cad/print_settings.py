@@ -44,7 +44,8 @@ class PrintSettings:
              "1.27 for PETG")
     # 2.5 nozzle widths: below that the hole perimeter loop leaves (almost) no opening and ooze
     # closes it; such holes are drilled after printing.
-    min_hole_diameter: float = param(1.0, unit="mm", ge=0.1, le=50.0, doc="smallest hole that prints open")
+    min_hole_diameter: float = param(1.0, unit="mm", ge=0.1, le=50.0,
+                                     doc="smallest hole that prints open (at least nozzle_diameter)")
     # Printed flat, the clevis joints need support under the tongue's cut-back and the fork roof
     # (about 300-610 mm^2 per default part); 0 demands support-free parts.
     max_support_area: float = param(800.0, unit="mm^2", ge=0.0, le=1e6,
@@ -67,11 +68,12 @@ class PrintSettings:
 
     def validate(self) -> None:
         """Raise PrintSettingsError naming the first field outside its valid range."""
-        def check(name, low, high, integer=False):
-            _require_range(name, getattr(self, name), low, high, integer, PrintSettingsError)
+        def check(name, low, high, integer=False, why=""):
+            _require_range(name, getattr(self, name), low, high, integer, PrintSettingsError, why)
         check("nozzle_diameter", 0.1, 2.0)
         check("perimeters", 1, 20, integer=True)
-        check("layer_height", 0.01, 0.8 * self.nozzle_diameter)  # thicker layers do not fuse
+        check("layer_height", 0.01, 0.8 * self.nozzle_diameter,
+              why=f"at most 0.8 x nozzle_diameter = {self.nozzle_diameter:g} mm: thicker layers do not fuse")
         check("max_overhang_angle", 0.0, 89.0)
         check("infill_fraction", 0.0, 1.0)
         check("solid_layers", 0, 100, integer=True)
@@ -81,7 +83,8 @@ class PrintSettings:
         check("filament_diameter", 0.5, 5.0)
         if self.filament_density is not None:
             check("filament_density", 0.1, 25.0)
-        check("min_hole_diameter", self.nozzle_diameter, 50.0)
+        check("min_hole_diameter", self.nozzle_diameter, 50.0,
+              why=f"at least nozzle_diameter = {self.nozzle_diameter:g} mm: a narrower hole is under one line wide")
         check("max_support_area", 0.0, 1e6)
         check("min_first_layer_area", 0.0, 1e5)
         if not (isinstance(self.build_volume, (tuple, list)) and len(self.build_volume) == 3):
@@ -90,9 +93,10 @@ class PrintSettings:
             _require_range(f"build_volume[{axis}]", size, 1.0, 5000.0, error=PrintSettingsError)
 
 
-def _require_range(name, value, low, high, integer=False, error=ValueError):
-    """Raise ``error`` unless low <= value <= high (NaN fails), naming the parameter and range."""
+def _require_range(name, value, low, high, integer=False, error=ValueError, why=""):
+    """Raise ``error`` unless low <= value <= high (NaN fails), naming the parameter and range (and
+    ``why``, for a bound that another setting sets)."""
     kinds = (int, np.integer) if integer else (int, float, np.integer, np.floating)
     if isinstance(value, bool) or not isinstance(value, kinds) or not low <= value <= high:
         raise error(f"{name} = {value!r} must be {'an integer' if integer else 'a number'} "
-                    f"in [{low:g}, {high:g}]")
+                    f"in [{low:g}, {high:g}]" + (f" ({why})" if why else ""))
