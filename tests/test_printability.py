@@ -85,14 +85,16 @@ def test_settings_defaults_and_validation():
         PrintSettings(nozzle_diameter=0.0)
     with pytest.raises(PrintSettingsError, match="infill_fraction = nan"):
         PrintSettings(infill_fraction=float("nan"))
-    with pytest.raises(PrintSettingsError, match=r"layer_height = 0.5 .*0.32\] \(at most 0.8 x nozzle_diameter = 0.4 mm"):
+    with pytest.raises(PrintSettingsError,
+                       match=r"layer_height = 0.5 .*0.32\] \(at most 0.8 x nozzle_diameter = 0.4 mm"):
         PrintSettings(layer_height=0.5)
     with pytest.raises(PrintSettingsError, match="perimeters = 2.5"):
         PrintSettings(perimeters=2.5)
     with pytest.raises(PrintSettingsError, match="build_volume"):
         PrintSettings(build_volume=(220, 220))
     # the bound the nozzle sets, said with its reason (the declared range starts at 0.1)
-    with pytest.raises(PrintSettingsError, match=r"min_hole_diameter = 0.2 .*\[0.4, 50\] \(at least nozzle_diameter = 0.4 mm"):
+    with pytest.raises(PrintSettingsError,
+                       match=r"min_hole_diameter = 0.2 .*\[0.4, 50\] \(at least nozzle_diameter = 0.4 mm"):
         PrintSettings(min_hole_diameter=0.2)
     with pytest.raises(PrintSettingsError, match=r"build_volume\[z\] = -5"):
         PrintSettings(build_volume=(220, 220, -5))

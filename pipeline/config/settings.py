@@ -87,8 +87,9 @@ class MaterialChoice:
     )
     uts: float | None = param(None, kind=float, unit="MPa", gt=0.0, le=1e5, doc="ultimate tensile strength",
                               auto="from the table")
+    # the range of print.filament_density, which takes this value when it is not set
     density: float | None = param(
-        None, kind=float, unit="g/cm^3", gt=0.0, le=30.0,
+        None, kind=float, unit="g/cm^3", ge=0.1, le=25.0,
         doc="density; the parts' mass is weighed at it unless print.filament_density is set", auto="from the table")
 
     def resolve(self):
