@@ -139,3 +139,14 @@ def test_contact_forces_proportional_to_actuator_without_rubber():
 def test_bad_input(diameter, centre, match):
     with pytest.raises(InputError, match=match):
         power_grasp(CONFIG, diameter, centre, 40.0)
+
+
+def test_a_finger_too_large_for_the_default_grasp_is_told_so():
+    """The cylinder is lowered from above every lug and the fingertip pad: with K 250 mm palmar of J it
+    had started inside the pad (no sign change for the touch search, a ValueError traceback); now no
+    placement is found and the error says so, naming the diameter."""
+    from linkfinger.pipeline.errors import InputError
+
+    config = load_config(overrides=["linkage.JK=250"])
+    with pytest.raises(InputError, match="grasp diameter = 40 mm: no default placement"):
+        default_grasp_cylinders(config, (40.0,))

@@ -100,3 +100,18 @@ def test_no_station_sits_in_the_tip_contact_patch(config, sections):
     coarse = analyse_pose(config, sections, 33.0, 40.0)
     assert fine.fos == pytest.approx(coarse.fos, rel=1e-3)
     assert math.isfinite(fine.fos)
+
+
+def test_a_lug_the_pad_swallows_has_no_corner_station():
+    """With the tip point K 250 mm palmar of J the distal's pad covers its string lug G: the lug has no
+    re-entrant corner, so no corner station (the plane models fillet it neither). It had got one at
+    the pin, inside the hole, and the gate stopped there."""
+    from linkfinger.pipeline.finger.sections import corner_stations
+
+    far = load_config(overrides=["linkage.JK=250"]).design
+    roots = {r.point: r for r in solids.lug_roots(far, "distal")}
+    assert roots["G"].corners == () and len(roots["I"].corners) == 2
+    names = [s.name for s in corner_stations(far)]
+    assert "distal G lug root" not in names and "distal I lug root" in names
+    default = [s.name for s in corner_stations(load_config().design)]
+    assert "distal G lug root" in default and len(default) == len(names) + 1

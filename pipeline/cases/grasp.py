@@ -367,7 +367,11 @@ def default_grasp_cylinders(config, diameters=DEFAULT_DIAMETERS) -> list[tuple[f
             def clearance(y, x=x, d=d):
                 return min(float(contact.gaps(config.design, p, th1, th2, (x, y), d / 2.0)[0]) for p in contact.PARTS)
 
-            top = d + 2.0 * max(L.AC, L.BD, L.GH) + config.design.parts.height  # clear of every lug
+            # clear of every lug and of the fingertip pad (K stands JK palmar of J)
+            reach = max(L.AC, L.BD, L.GH, L.JK + config.design.parts.pad_radius)
+            top = d + 2.0 * reach + config.design.parts.height
+            if not clearance(0.0) < 0.0 < clearance(top):  # no first touch between: no placement here
+                continue
             y0 = brentq(clearance, 0.0, top, xtol=1e-13)
             for lift in LIFTS:
                 sequence = closing_sequence(config.design, d, (x, y0 + lift))[0]
