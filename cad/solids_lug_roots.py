@@ -64,7 +64,9 @@ class LugRoot:
 
 
 def lug_roots(design, part: str, segments: int | None = None) -> tuple[LugRoot, ...]:
-    """The lug roots of ``part``, palmar lug (string) first, as the solid has them."""
+    """The lug roots of ``part``, palmar lug (string) first, as the solid has them. A lug that leaves
+    the bone at no re-entrant corner (its sides start outside the bone, or the fingertip pad covers
+    it) has no root and is left out: nothing there concentrates stress, and nothing is filleted."""
     design.validate()
     if part not in PART_NAMES:
         raise _bad_part(part)
@@ -73,8 +75,10 @@ def lug_roots(design, part: str, segments: int | None = None) -> tuple[LugRoot, 
     for lug in lugs(design, part):
         mine = sorted((f for f in _fillets(design, part, segment_count(design, segments)) if f.lug == lug),
                       key=lambda f: tuple(f.vertex))
+        if not mine:
+            continue
         out.append(LugRoot(
-            lug.point, lug.role, _pair(_axis(lug)), max((f.distance for f in mine), default=0.0),
+            lug.point, lug.role, _pair(_axis(lug)), max(f.distance for f in mine),
             tuple(_pair(f.vertex) for f in mine), tuple(f.distance for f in mine),
             tuple(math.degrees(f.angle) for f in mine), tuple(_pair(f.centre) for f in mine),
             P.corner_fillet_radius, 2.0 * P.lug_radius, lug_thickness(design, part),

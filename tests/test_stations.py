@@ -104,13 +104,13 @@ def test_no_station_sits_in_the_tip_contact_patch(config, sections):
 
 def test_a_lug_the_pad_swallows_has_no_corner_station():
     """With the tip point K 250 mm palmar of J the distal's pad covers its string lug G: the lug has no
-    re-entrant corner, so no corner station (the plane models fillet it neither). It had got one at
-    the pin, inside the hole, and the gate stopped there."""
+    re-entrant corner, so no root (cad.solids.lug_roots), no corner station and no fillet. Its station
+    had been put at the pin, inside the hole, and the gate stopped there."""
     from linkfinger.pipeline.finger.sections import corner_stations
 
     far = load_config(overrides=["linkage.JK=250"]).design
     roots = {r.point: r for r in solids.lug_roots(far, "distal")}
-    assert roots["G"].corners == () and len(roots["I"].corners) == 2
+    assert "G" not in roots and len(roots["I"].corners) == 2
     names = [s.name for s in corner_stations(far)]
     assert "distal G lug root" not in names and "distal I lug root" in names
     default = [s.name for s in corner_stations(load_config().design)]

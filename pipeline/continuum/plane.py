@@ -141,7 +141,7 @@ def plane_geometry(design, part: str) -> PlaneGeometry:
     pin = PINS_OF[part]
     corners = tuple(CornerGeometry(root.point, f"{pin}{root.point}", float(root.root_distance), root.centres,
                                    float(root.fillet_radius), float(root.width))
-                    for root in solids.lug_roots(design, part) if root.centres)
+                    for root in solids.lug_roots(design, part))
     outer = region.outer
     circles = [(centre, c.radius) for c in corners for centre in c.centres]
     circles += [((b.x, b.y), b.r) for b in solids_profiles.body_circles(design, part)]

@@ -198,9 +198,7 @@ def corner_stations(design) -> tuple[CornerStation, ...]:
     out = []
     for part, pin in PINS_OF.items():
         bone = "".join(BONES[part])
-        # a lug with no re-entrant corner (its sides start outside the bone, or the pad swallows it)
-        # has no root to concentrate stress: as the plane models, which fillet only roots with corners
-        for root in (r for r in solids.lug_roots(design, part) if r.corners):
+        for root in solids.lug_roots(design, part):
             out.append(CornerStation(f"{part} {root.point} lug root", LUG_ROOT, part, f"{pin}{root.point}",
                                      float(root.root_distance), root))
         for step in solids.shoulders(design, part):
