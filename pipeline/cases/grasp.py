@@ -355,21 +355,22 @@ def default_grasp_cylinders(config, diameters=DEFAULT_DIAMETERS) -> list[tuple[f
     L = config.design.linkage
     (_, cd_hi), (_, dg_hi) = L.range_of("CD"), L.range_of("DG")
     th1, th2 = float(kin.theta1(L, cd_hi)), float(kin.theta2(L, dg_hi))
+    # a cylinder's centre this far above the bone axis is clear of every lug and of the fingertip pad
+    # (K stands JK palmar of J)
+    reach = max(L.AC, L.BD, L.GH, L.JK + config.design.parts.pad_radius)
     out = []
     for d in diameters:
         d = _finite("grasp diameter", d, "mm")
         if not d > 0.0:
             raise InputError(f"grasp diameter = {d:g} mm: must be > 0")
         found = {}
+        top = d + 2.0 * reach + config.design.parts.height
         for along in ALONG:
             x = L.AB + along * L.BH
 
             def clearance(y, x=x, d=d):
                 return min(float(contact.gaps(config.design, p, th1, th2, (x, y), d / 2.0)[0]) for p in contact.PARTS)
 
-            # clear of every lug and of the fingertip pad (K stands JK palmar of J)
-            reach = max(L.AC, L.BD, L.GH, L.JK + config.design.parts.pad_radius)
-            top = d + 2.0 * reach + config.design.parts.height
             if not clearance(0.0) < 0.0 < clearance(top):  # no first touch between: no placement here
                 continue
             y0 = brentq(clearance, 0.0, top, xtol=1e-13)
