@@ -126,7 +126,8 @@ def finger_case(config, sections, status, repeats):
 
         def euler_frame():
             """The model from the design, as the pipeline builds it, with Euler beams (the peers')."""
-            return build_finger_frame(pose, sections, config.loads, part_material, string_material, "euler").frame
+            return build_finger_frame(pose, sections, config.loads, part_material, string_material, "euler",
+                                      linkage=config.design.linkage).frame
 
         ours_time, result = median_time(lambda: fea_solve(euler_frame()), repeats)
         frame = euler_frame()
@@ -289,7 +290,8 @@ def sweep_case(config, sections, status, poses):
 
     def frame_at(cd, dg):
         pose = kinematics.pose(linkage, cd, dg)
-        return build_finger_frame(pose, sections, config.loads, part_material, string_material, "euler").frame
+        return build_finger_frame(pose, sections, config.loads, part_material, string_material, "euler",
+                                  linkage=linkage).frame
 
     reference, slack = [], []
     for cd, dg in chosen:   # which strings are taut, and our tips: untimed preparation

@@ -89,7 +89,8 @@ def finger_frame():
     config = load_config()
     part, string = materials(config)
     pose = kinematics.pose(config.design.linkage, *FINGER_POSE)
-    return build_finger_frame(pose, model_sections(config), config.loads, part, string, "euler").frame
+    return build_finger_frame(pose, model_sections(config), config.loads, part, string, "euler",
+                              linkage=config.design.linkage).frame
 
 
 def measure(case, frame, tip, repeats, exact=None):

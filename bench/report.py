@@ -41,7 +41,7 @@ TARGET_S = 10.0
 TARGET_GB = 1.0
 # the paper's 20 / 10 / 5 N x 0.8 (x 1.2 would make the default marginal, FoS 2.16 < 1.1 x 2, and the
 # report would add the what-to-change search)
-SCALED_LOADS = ("loads.tip_N=16", "loads.string_N=8", "loads.rubber_N=4")
+SCALED_LOADS = ("loads.tip_N=16", "loads.string_N=8", "loads.rubber_N=4", "loads.rubber_stiffness=0.4")
 
 
 def _pss(pid: int) -> int | None:

@@ -67,7 +67,8 @@ def main(n: int = 100, reference: int = 50) -> None:
     # the solver alone: batched against a loop of solve(frame)
     part_material, string_material = materials(config)
     frames = [build_finger_frame(kinematics.pose(config.design.linkage, *pose), sections, config.loads,
-                                 part_material, string_material, config.fea.theory).frame for pose in grid]
+                                 part_material, string_material, config.fea.theory,
+                                 linkage=config.design.linkage).frame for pose in grid]
     _, t_loop = _timed(lambda: [solve(f) for f in frames])
     xy, forces = stack_poses(frames)
     _, t_batch = _timed(solve_batch, frames[0], xy, forces)

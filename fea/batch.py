@@ -16,7 +16,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from linkfinger.fea.batch_result import BatchResult, stack_poses  # noqa: F401  (stack_poses re-exported)
+from linkfinger.fea.batch_result import BatchResult, spring_preloads_of, stack_poses  # noqa: F401  (re-exported)
 from linkfinger.fea.errors import FrameInputError, MechanismError
 from linkfinger.fea.frame.core import Options, Solution, check_options, solve_poses
 from linkfinger.fea.model import Frame
@@ -38,20 +38,21 @@ def _pose_array(name, value, n, width):
     return array
 
 
-def _contact_gaps(value, cf, P):
-    """contact_gaps as a (P, contacts) array of finite gaps >= 0, or None."""
+def _per_member(name, value, cf, P, kind, at_least=None, unit=""):
+    """``name`` as a (P, members of ``kind``) array of finite values (each >= ``at_least``), or None."""
     if value is None:
         return None
-    contacts = [n for n, kind in zip(cf.axial_names, cf.axial_kind) if kind == "contact"]
+    members = [n for n, k in zip(cf.axial_names, cf.axial_kind) if k == kind]
     array = np.asarray(value, dtype=float)
-    if array.shape != (P, len(contacts)):
-        raise FrameInputError(f"contact_gaps has shape {array.shape}: expected ({P}, {len(contacts)}) "
-                              "(poses, contact members in the frame's order)")
-    bad = np.argwhere(~np.isfinite(array) | (array < 0.0))
+    if array.shape != (P, len(members)):
+        raise FrameInputError(f"{name} has shape {array.shape}: expected ({P}, {len(members)}) "
+                              f"(poses, {kind} members in the frame's order)")
+    bad = np.argwhere(~np.isfinite(array) | ((array < at_least) if at_least is not None else False))
     if bad.size:
         p, k = bad[0]
-        raise FrameInputError(f"contact_gaps[{p}, {k}] = {float(array[p, k])!r} (contact '{contacts[k]}') must be "
-                              "finite and >= 0 mm")
+        rule = "finite" if at_least is None else f"finite and >= {at_least:g}"
+        raise FrameInputError(f"{name}[{p}, {k}] = {float(array[p, k])!r} ({kind} '{members[k]}') must be "
+                              f"{rule} {unit}")
     return array
 
 
@@ -67,7 +68,7 @@ def _check_lengths(xy, nodes, names):
 
 def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = True, refinement_steps: int = 2,
                 max_string_iterations: int | None = None, equilibrium_tol: float = 1e-9,
-                contact_gaps=None) -> BatchResult:
+                contact_gaps=None, spring_preloads=None) -> BatchResult:
     """Linear static solution of ``frame``'s topology at P poses.
 
     xy: (P, n_nodes, 2) node coordinates in the order of ``frame.nodes``; nodal_forces:
@@ -75,7 +76,9 @@ def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = 
     template's member point loads act at every pose (global-axis loads keep their direction,
     local-axis loads turn with their beam).  contact_gaps: (P, contacts) the gap (mm, >= 0) of each
     contact member (in the frame's order) at each pose, in place of its own (a stop whose opening
-    depends on the pose).  Options as in :func:`fea.solver.solve`; errors name the first failing pose.
+    depends on the pose).  spring_preloads: (P, springs) the preload (N) of each spring member (in
+    the frame's order) at each pose, in place of its own (a spring the pose stretches).  Options as
+    in :func:`fea.solver.solve`; errors name the first failing pose.
     """
     if not isinstance(frame, Frame):
         raise FrameInputError(f"frame = {type(frame).__name__} must be a fea.Frame (the template topology)")
@@ -92,10 +95,12 @@ def solve_batch(frame: Frame, xy, nodal_forces=None, *, condense_chains: bool = 
         raise FrameInputError(f"nodal_forces has {forces.shape[0]} poses but xy has {P}: they must match")
     _check_lengths(xy, np.concatenate([cf.beam_nodes, cf.axial_nodes]), cf.beam_names + cf.axial_names)
     options = Options(condense_chains, refinement_steps, max_string_iterations, equilibrium_tol, False)
-    gaps = _contact_gaps(contact_gaps, cf, P)
+    gaps = _per_member("contact_gaps", contact_gaps, cf, P, "contact", at_least=0.0, unit="mm")
+    preloads = _per_member("spring_preloads", spring_preloads, cf, P, "spring", unit="(N)")
     s = _joined([solve_poses(cf, xy[start:start + POSE_CHUNK], forces[start:start + POSE_CHUNK], options,
                              where=lambda p, start=start: f"pose {start + p}: ",
-                             contact_gaps=None if gaps is None else gaps[start:start + POSE_CHUNK])
+                             contact_gaps=None if gaps is None else gaps[start:start + POSE_CHUNK],
+                             spring_preloads=None if preloads is None else preloads[start:start + POSE_CHUNK])
                  for start in range(0, P, POSE_CHUNK)])
     return BatchResult(
         node_names=cf.node_names, supported=cf.fixed.any(axis=1), beam_names=cf.beam_names,

@@ -140,10 +140,25 @@ def stack_poses(frames) -> tuple[np.ndarray, np.ndarray]:
         if frame.member_loads != member_loads:
             raise FrameInputError(f"frames[{p}] has other member point loads than frames[0]: solve_batch applies "
                                   "the template's member loads at every pose")
+        other = [name for name, m in frame.members.items()
+                 if m.kind != "spring" and m.initial_force != frames[0].members[name].initial_force]
+        if other:
+            raise FrameInputError(f"frames[{p}] has another pretension of '{other[0]}' than frames[0]: solve_batch "
+                                  "applies the template's at every pose (a spring's may differ: spring_preloads_of)")
         xy[p] = [(node.x, node.y) for node in frame.nodes.values()]
         for load in frame.nodal_loads:
             forces[p, index[load.node]] += (load.fx, load.fy, load.mz)
     return xy, forces
+
+
+def spring_preloads_of(frames) -> np.ndarray:
+    """(P, springs) each frame's spring preloads, in the frame's order: ``solve_batch``'s
+    ``spring_preloads`` for frames whose springs the pose stretches (with :func:`stack_poses`)."""
+    frames = list(frames)
+    if not frames:
+        raise FrameInputError("frames is empty: need at least one Frame")
+    springs = [name for name, m in frames[0].members.items() if m.kind == "spring"]
+    return np.array([[frame.members[name].initial_force for name in springs] for frame in frames], dtype=float)
 
 
 def batch_of(results, xy, nodal_forces) -> BatchResult:

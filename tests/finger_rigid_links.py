@@ -7,7 +7,8 @@ equilibrium is the stationary potential energy in the joint angles (theta1, thet
     sum_m F_m(l_m) dl_m/dtheta_i - F_tip . dx_K/dtheta_i = 0,
 
 with each string's tension N0 + EA (l - l0) / l0 while positive (l0 its length at the unloaded
-pose, N0 its pretension: the frame's tension-only member) and each loop's force P0 + k (l - l0).
+pose, N0 its pretension: the frame's tension-only member) and each loop's force P0 + k (l - l_s),
+l_s its length with the finger straight (CD and DG at their longest), where it holds P0.
 """
 
 from __future__ import annotations
@@ -34,6 +35,8 @@ def rigid_link_equilibrium(linkage, cd, dg, *, tip_N, tip_angle_deg, string_EA, 
     from the pose (CD, DG); the tip load is dead: its direction is set at the unloaded pose."""
     th0 = np.array([float(kinematics.theta1(linkage, cd)), float(kinematics.theta2(linkage, dg))])
     rest, points0 = _lengths(linkage, *th0)
+    (_, cd_hi), (_, dg_hi) = linkage.range_of("CD"), linkage.range_of("DG")
+    straight, _ = _lengths(linkage, float(kinematics.theta1(linkage, cd_hi)), float(kinematics.theta2(linkage, dg_hi)))
     angle = th0.sum() + math.radians(tip_angle_deg)
     force = tip_N * np.array([math.cos(angle), math.sin(angle)])
 
@@ -44,7 +47,7 @@ def rigid_link_equilibrium(linkage, cd, dg, *, tip_N, tip_angle_deg, string_EA, 
             out[name] = max(0.0, string_N + string_EA * (lengths[name] - rest[name]) / rest[name])
         for a, b in LOOPS:
             name = a + b
-            out[name] = rubber_N + rubber_stiffness * (lengths[name] - rest[name])
+            out[name] = max(0.0, rubber_N + rubber_stiffness * (lengths[name] - straight[name]))
         return out
 
     def potential_gradient(th):

@@ -172,11 +172,14 @@ def test_the_cli_flag_turns_the_cache_off_for_the_run_only(own_cache):
 def test_a_finger_with_every_load_scaled_reuses_every_plane_model(own_cache):
     """The paper's 20 / 10 / 5 N made 24 / 12 / 6 N: the frame is linear there, so every part's load
     pattern is the same and its gate model is read from the cache, scaled; the hole Kt (a ratio)
-    is the same and the peak stress is 1.2 times the first design's."""
+    is the same and the peak stress is 1.2 times the first design's. The loops are taken at constant
+    force (stiffness 0) in both: their pull at a flexed pose is rubber_N plus the stiffness times their
+    stretch, a term that a larger rubber_N does not scale (and a larger stiffness also stiffens)."""
     from linkfinger.pipeline.continuum.gate_models import gate_models
 
-    base = load_config()
-    scaled = load_config(overrides=["loads.tip_N=24", "loads.string_N=12", "loads.rubber_N=6"])
+    base = load_config(overrides=["loads.rubber_stiffness=0"])
+    scaled = load_config(overrides=["loads.tip_N=24", "loads.string_N=12", "loads.rubber_N=6",
+                                    "loads.rubber_stiffness=0"])
     first = gate_models(base, POSE)["parts"]
     entries = _entries(own_cache)
     second = gate_models(scaled, POSE)["parts"]

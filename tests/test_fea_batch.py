@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from linkfinger.fea import EquilibriumError, Frame, FrameInputError, MechanismError, StringIterationError
-from linkfinger.fea.batch import solve_batch, stack_poses
+from linkfinger.fea.batch import solve_batch, spring_preloads_of, stack_poses
 from linkfinger.fea.solver import solve
 
 STEEL = SimpleNamespace(E=200e3, nu=0.3)
@@ -35,7 +35,7 @@ def _assert_matches(batch, frames):
         assert batch.pose(p).string_forces == pytest.approx(single.string_forces, rel=TOL, abs=TOL)
 
 
-def _pinned_arm(xy, force):
+def _pinned_arm(xy, force, preload=-3.0):
     """Clamped beam A-B, pin at B, arm B-D held by a tension-only string D-C and a preloaded
     spring D-E: the string goes slack when the load at D pushes it."""
     f = Frame()
@@ -44,7 +44,7 @@ def _pinned_arm(xy, force):
     f.add_beam("AB", "A", "B", BAR, STEEL, release="end")
     f.add_beam("BD", "B", "D", BAR, STEEL)
     f.add_string("DC", "D", "C", ROD, NYLON, pretension=2.0)
-    f.add_spring("DE", "D", "E", k=50.0, preload=-3.0)
+    f.add_spring("DE", "D", "E", k=50.0, preload=preload)
     f.add_nodal_load("D", *force)
     return f
 
@@ -228,6 +228,10 @@ def test_member_point_loads_act_at_every_pose(axes):
     frames[2].add_member_load("AB", 5.0, fy=1.0)
     with pytest.raises(FrameInputError, match=r"frames\[2\] has other member point loads"):
         stack_poses(frames)
+    frames[2].member_loads.pop()
+    frames[1].members["DC"] = replace(frames[1].members["DC"], initial_force=7.0)
+    with pytest.raises(FrameInputError, match=r"frames\[1\] has another pretension of 'DC'"):
+        stack_poses(frames)
 
 
 def test_finger_frame_poses_match_single_solves():
@@ -242,11 +246,31 @@ def test_finger_frame_poses_match_single_solves():
     sections = finger_sections(config.design, config.fea.elements_per_bone, config.fea.elements_per_arm)
     part, string = materials(config)
     frames = [build_finger_frame(kinematics.pose(config.design.linkage, cd, dg), sections, config.loads, part,
-                                 string, config.fea.theory).frame
+                                 string, config.fea.theory, linkage=config.design.linkage).frame
               for cd, dg in kinematics.coupled_path(config.design.linkage, 5)]
-    batch = solve_batch(frames[0], *stack_poses(frames))
+    preloads = spring_preloads_of(frames)
+    assert np.ptp(preloads, axis=0).min() > 1.0  # the loops stretch along the path: their preloads differ
+    batch = solve_batch(frames[0], *stack_poses(frames), spring_preloads=preloads)
     assert batch.condensed_chains == solve(frames[0]).condensed_chains > 0
     _assert_matches(batch, frames)
+
+
+def test_spring_preloads_per_pose_match_single_solves_and_are_checked():
+    """A spring the pose stretches (the finger's rubber loops): each pose's own preload, against a
+    single solve of that pose with that preload; the strings' slack set follows it."""
+    rng = np.random.default_rng(5)
+    xy, forces = _pinned_arm_poses(rng, 16)
+    preloads = rng.uniform(-40.0, 40.0, (16, 1))
+    batch = solve_batch(_pinned_arm(xy[0], forces[0, 3]), xy, forces, spring_preloads=preloads)
+    _assert_matches(batch, [_pinned_arm(xy[p], forces[p, 3], preloads[p, 0]) for p in range(16)])
+    assert batch.slack[:, 0].any() and not batch.slack[:, 0].all()
+    frame = _pinned_arm(xy[0], forces[0, 3])
+    with pytest.raises(FrameInputError, match=r"spring_preloads has shape \(16, 2\): expected \(16, 1\)"):
+        solve_batch(frame, xy, forces, spring_preloads=np.ones((16, 2)))
+    bad = preloads.copy()
+    bad[3, 0] = np.nan
+    with pytest.raises(FrameInputError, match=r"spring_preloads\[3, 0\] = nan \(spring 'DE'\) must be finite"):
+        solve_batch(frame, xy, forces, spring_preloads=bad)
 
 
 def test_active_set_limit_and_equilibrium_tolerance_name_the_pose():

@@ -52,6 +52,10 @@ def test_gate_takes_the_lower_of_linear_and_large_rotations():
     linear = evaluate(load_config(overrides=[NYLON, cases, 'fea.geometry="linear"']))
     assert both.fos <= linear.fos
     by_mode = {(m.mode, m.location): m.fos for m in linear.modes}
+    # every linear row is kept, at the lower FoS where large rotations have the same row (a mode's
+    # governing station may differ between the two: then both rows are kept)
+    assert set(by_mode) <= {(m.mode, m.location) for m in both.modes}
     for m in both.modes:
-        assert m.fos <= by_mode[(m.mode, m.location)] * (1 + 1e-12)
+        if (m.mode, m.location) in by_mode:
+            assert m.fos <= by_mode[(m.mode, m.location)] * (1 + 1e-12)
         assert "large rotations" in m.basis

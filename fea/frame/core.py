@@ -115,9 +115,11 @@ def _zero_stiffness_message(cf, dof, slack):
             f"{DIRECTION_WORDS[DOF_NAMES[dof % 3]]} (no element or support restrains it{note})")
 
 
-def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "", contact_gaps=None) -> Solution:
+def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "", contact_gaps=None,
+                spring_preloads=None) -> Solution:
     """Solve the template ``cf`` (a CompiledFrame) at P poses: xy (P, n, 2), nodal (P, n, 3);
-    contact_gaps (P, contacts): each contact's gap per pose (None: its own).
+    contact_gaps (P, contacts): each contact's gap per pose (None: its own); spring_preloads
+    (P, springs): each spring's preload per pose (None: its own).
 
     ``where(p)`` prefixes error messages about pose p ("" for a single solve)."""
     check_options(options.refinement_steps, options.max_string_iterations, options.equilibrium_tol)
@@ -131,7 +133,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "", contact_gap
     topo = ChainTopology(n, cf.beam_nodes, cf.axial_nodes, cf.fixed, loaded_node, loaded_beam, cf.beam_release,
                          options.condense_chains)                                 # 3
     flex = FlexuralElements(cf, xy, topo, beam_geometry)                          # 2 (+3)
-    axial = AxialElements(cf, axial_geometry, contact_gaps)
+    axial = AxialElements(cf, axial_geometry, contact_gaps, spring_preloads)
     system = System((~topo.interior).nonzero()[0], cf.fixed, flex, axial, P)    # 4
     f_eq = flex.equivalent_loads() if flex.has_loads else None
     nodal_c = system.compress(nodal)
@@ -161,7 +163,7 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "", contact_gap
     limit = options.max_string_iterations if options.max_string_iterations is not None else 2 * int(
         is_string.sum() + is_contact.sum()) + 10
     tolerance = 1e-10 * np.maximum(np.maximum(1.0, np.abs(nodal_c).max(axis=1, initial=0)),
-                                   np.abs(cf.axial_n0).max(initial=0))
+                                   np.abs(axial.preloads).max(initial=0))
     history = []
     conditioning = None
     todo = np.arange(P)
@@ -234,7 +236,10 @@ def solve_poses(cf, xy, nodal, options: Options, where=lambda p: "", contact_gap
     final = (final, load) if todo.size == P and final is not None else None
     solution = recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final, elongation)   # 8
     solution.iterations, solution.reactivated, solution.conditioning = iterations, reactivated, conditioning
-    solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex)  # 9
+    preloads = axial.preloads
+    scale = 2.0 * np.abs(preloads).sum(axis=-1) if preloads.ndim == 2 else None  # per pose
+    solution.equilibrium_sums, solution.equilibrium_residual = equilibrium(cf, xy, nodal, solution, flex,
+                                                                           scale)  # 9
     failing = (~(solution.equilibrium_residual <= options.equilibrium_tol)).nonzero()[0]
     if failing.size:
         p = int(failing[0])
@@ -303,10 +308,12 @@ def recover(cf, system, flex, axial, topo, u, nodal_c, active, trial, P, final=N
         condensed_chains=topo.count, conditioning=None, load_local=load_local)
 
 
-def equilibrium(cf, xy, nodal, solution, flex):
+def equilibrium(cf, xy, nodal, solution, flex, pretension_scale=None):
     """Resultant of reactions and applied loads per pose: (P, 3) sums (fx, fy, moment about the
     origin) and (P,) the relative measure of fea.results.equilibrium_of (moments about the centre
-    of the nodes' bounding box, couples counted as force times the frame size ell)."""
+    of the nodes' bounding box, couples counted as force times the frame size ell).
+    ``pretension_scale``: (P,) 2 sum |N0| per pose, where the preloads differ per pose (None: the
+    template's)."""
     load = solution.reactions + nodal
     at = xy
     if cf.load_beam.size:
@@ -325,7 +332,8 @@ def equilibrium(cf, xy, nodal, solution, flex):
     sizes = np.add.reduce(np.abs(load), axis=1)
     # preloads and pretensions are self-equilibrated pairs: they count towards the scale, so a
     # structure loaded only by them is judged against their size, not against ~0
-    total = sizes[:, 0] + sizes[:, 1] + sizes[:, 2] / ell + cf.pretension_scale
+    total = sizes[:, 0] + sizes[:, 1] + sizes[:, 2] / ell + (cf.pretension_scale if pretension_scale is None
+                                                             else pretension_scale)
     worst = np.maximum(np.maximum(np.abs(sums[:, 0]), np.abs(sums[:, 1])), np.abs(centred / ell))
     relative = worst / np.maximum(total, 1e-300)         # 0 when nothing is loaded (worst = 0 too)
     sums[:, 2] = centred + centre[:, 0] * sums[:, 1] - centre[:, 1] * sums[:, 0]     # about the origin

@@ -170,19 +170,24 @@ class AxialElements:
     A contact is a spring whose initial force is k * gap (N = k (elongation + gap)) that the
     active set keeps only while N < 0 (compression), the mirror image of a string."""
 
-    def __init__(self, cf, axial_geometry, contact_gaps=None):
+    def __init__(self, cf, axial_geometry, contact_gaps=None, spring_preloads=None):
         """contact_gaps: (P, contacts) each contact's gap at each pose, in place of its own ``gap``
-        (a contact whose opening depends on the pose: a joint stop)."""
+        (a contact whose opening depends on the pose: a joint stop); spring_preloads: (P, springs)
+        each spring's preload at each pose, in place of its own (a spring stretched by the pose)."""
         self.length, self.e = axial_geometry                  # (P, na), (P, na, 2) unit vectors
         self.k = np.where(np.isnan(cf.axial_EA), cf.axial_k, cf.axial_EA / self.length)
         self.is_string = np.array([kind == "string" for kind in cf.axial_kind], dtype=bool)
         self.is_contact = np.array([kind == "contact" for kind in cf.axial_kind], dtype=bool)
+        n0 = cf.axial_n0
+        if spring_preloads is not None:  # (P, na): the initial force differs per pose
+            n0 = np.broadcast_to(n0, self.length.shape).copy()
+            n0[:, np.array([kind == "spring" for kind in cf.axial_kind], dtype=bool)] = spring_preloads
         gap = cf.axial_gap if cf.axial_gap is not None else np.zeros(len(cf.axial_kind))
-        if contact_gaps is not None:    # (P, na): the initial force differs per pose
+        if contact_gaps is not None:
             gap = np.broadcast_to(gap, self.length.shape).copy()
             gap[:, self.is_contact] = contact_gaps
-        self.n0 = cf.axial_n0 + np.where(self.is_contact, cf.axial_k * gap, 0.0) if _any(self.is_contact) else (
-            cf.axial_n0)
+        self.preloads = n0  # the strings' pretensions and the springs' preloads (the contacts' gaps not included)
+        self.n0 = n0 + np.where(self.is_contact, cf.axial_k * gap, 0.0) if _any(self.is_contact) else n0
         self.a, self.b = cf.axial_nodes[:, 0], cf.axial_nodes[:, 1]
         self.pretensioned = bool(np.any(self.n0))
 

@@ -34,9 +34,8 @@ each: T_DG = 2 t = F / 2 (``routing="through"``, the default). ``routing="equal"
 that every flexor carries one leg's tension, T_CD = T_DG = t = F / 4 (the IPB2 legs then reaching G
 without loading the C-D span, which the design has no path for); it is kept for comparison only.
 
-Rubber loops E-F and F-I: force = ``loads.rubber_N`` + ``loads.rubber_stiffness`` x (length - length at
-full extension), i.e. the loops hold the preload with the finger straight (their free length is
-rubber_N / k shorter than that).
+Rubber loops E-F and F-I: their force at the pose (``finger.loops``: ``loads.rubber_N`` with the finger
+straight, plus ``loads.rubber_stiffness`` x the stretch since), as every model of the finger takes it.
 
 Statics (Birglen and Gosselin, "Kinetostatic analysis of underactuated fingers", IEEE Trans. Robotics
 and Automation 20(2), 211-221, 2004: the contact forces follow from the virtual work of the actuation
@@ -64,6 +63,7 @@ from scipy.optimize import brentq
 from linkfinger.cad import kinematics as kin
 from linkfinger.pipeline.cases import contact
 from linkfinger.pipeline.errors import InputError
+from linkfinger.pipeline.finger.loops import loop_forces
 
 SAMPLES = 801  # poses sampled along each stage of the closing path before a touch is refined
 ROOT_XTOL = 1e-14  # path-parameter tolerance of Brent's method (gaps come out ~1e-12 mm)
@@ -178,14 +178,6 @@ def power_grasp(config, diameter: float, centre, actuator_force: float, routing:
 
 def _with_force(c: PhalanxContact, force: float) -> PhalanxContact:
     return PhalanxContact(c.part, c.touching, c.gap, c.point, c.normal, float(force))
-
-
-def loop_forces(linkage, loads, pose) -> dict:
-    """Rubber-loop forces (N): the preload at full extension plus the stiffness times the stretch since."""
-    (_, cd_hi), (_, dg_hi) = linkage.range_of("CD"), linkage.range_of("DG")
-    straight = kin.pose(linkage, cd_hi, dg_hi)
-    k = loads.rubber_stiffness
-    return {"EF": loads.rubber_N + k * (pose.EF - straight.EF), "FI": loads.rubber_N + k * (pose.FI - straight.FI)}
 
 
 def _unit(a, b) -> np.ndarray:

@@ -9,7 +9,7 @@ pull, ``cases.grasp``). At the pose where the finger closes on the cylinder, the
 - each touching phalanx's contact force (normal to the cylinder, through its centre) at the contact
   point, as a point load on the bone nearest it with the couple of its offset from the bone's axis;
 - the flexors' tensions T_CD and T_DG as the strings' pretensions, and the loops' forces as the
-  springs' preloads;
+  springs' preloads (the sweep's own: ``finger.loops`` at the pose, as the grasp's statics has them);
 - a stop moment (a joint at its stroke end) as equal and opposite couples on the two parts.
 
 A phalanx whose contact force would be negative cannot hold the cylinder (ejection): the finger opens
@@ -94,8 +94,6 @@ def grasp_gate(config, sections, factors, pinch_gate) -> GraspGate:
     model, frame = evaluate.model, evaluate.model.frame
     for name, tension in loads.string_tensions.items():
         frame.members[name] = replace(frame.members[name], initial_force=float(tension))
-    for name, force in loads.loop_forces.items():
-        frame.members[name] = replace(frame.members[name], initial_force=float(force))
     for point, force in loads.contact_forces.values():
         element, at, lever = _on_bone(model, grasp.pose, point)
         moment = float(lever[0] * force[1] - lever[1] * force[0])

@@ -33,8 +33,10 @@ class LoadCase:
     string_diameter: float = param(1.0, unit="mm", doc="diameter of the actuation string", gt=0.0, le=10.0)
     string_modulus: float | None = param(None, kind=float, unit="MPa", doc="Young's modulus of the string",
                                          gt=0.0, le=1e6, auto="the string material's")
-    rubber_N: float = param(5.0, unit="N", doc="preload of the rubber loops E-F and F-I", ge=0.0, le=1000.0)
-    rubber_stiffness: float = param(0.5, unit="N/mm", doc="stiffness of each rubber loop", ge=0.0, le=1e5)
+    rubber_N: float = param(5.0, unit="N", doc="force of each rubber loop E-F and F-I with the finger straight",
+                            ge=0.0, le=1000.0)
+    rubber_stiffness: float = param(0.5, unit="N/mm", doc="stiffness of each rubber loop: its force grows by this "
+                                    "per mm of stretch from the straight finger", ge=0.0, le=1e5)
     dorsal_N: float = param(
         20.0, unit="N", ge=0.0, le=1000.0,
         doc="dorsal case: force on the back of the fingertip at K, towards the palm (pushing a door); the strings "

@@ -8,7 +8,7 @@ Members, all in the finger plane:
 - the PIP (B) and DIP (H) pins are moment releases at the end of the proximal and intermediate
   bones; the MCP (A) is clamped;
 - the strings C-D and D-G are tension-only members with the string's EA and the pretension;
-- the rubber loops E-F and F-I are linear springs with their preload;
+- the rubber loops E-F and F-I are linear springs preloaded with their force at the pose (``finger.loops``);
 - the payload acts at K, in the distal frame at ``tip_angle`` from the distal axis.
 """
 
@@ -23,6 +23,7 @@ import numpy as np
 from linkfinger.cad.kinematics import POINT_NAMES
 from linkfinger.fea.model import Frame
 from linkfinger.fea.sections import circle
+from linkfinger.pipeline.finger.loops import LOOPS, loop_forces
 from linkfinger.pipeline.finger.stops import add_stops
 
 BONES = {"proximal": ("A", "B"), "intermediate": ("B", "H"), "distal": ("H", "J")}
@@ -152,8 +153,12 @@ def tip_force_vectors(theta1, theta2, loads) -> np.ndarray:
 
 def build_finger_frame(pose, sections: FingerSections, loads, material, string_material, theory: str,
                        stops=(), linkage=None, stop_stiffness: float = 0.0) -> FingerFrame:
-    """The frame at ``pose``; ``stops`` (cad.stops.JointStop, those found) become contacts
-    (``finger.stops``, which needs the ``linkage`` and the contact stiffness)."""
+    """The frame at ``pose`` of ``linkage``; ``stops`` (cad.stops.JointStop, those found) become contacts
+    (``finger.stops``, with the contact stiffness). The loops' preloads are their forces at the pose
+    (``finger.loops``)."""
+    if linkage is None:
+        raise TypeError("build_finger_frame needs the linkage: the loops' forces depend on their stretch since "
+                        "the straight pose")
     frame = Frame(theory=theory)
     pts = pose.points
     joints = ("A", "B", "H", "J", "K", "C", "E", "D", "F", "G", "I")
@@ -195,8 +200,9 @@ def build_finger_frame(pose, sections: FingerSections, loads, material, string_m
     for a, b in (("C", "D"), ("D", "G")):
         frame.add_string(f"{a}{b}", a, b, string, string_material, pretension=loads.string_N)
         element_part[f"{a}{b}"] = "string"
-    for a, b in (("E", "F"), ("F", "I")):
-        frame.add_spring(f"{a}{b}", a, b, loads.rubber_stiffness, preload=loads.rubber_N)
+    preloads = loop_forces(linkage, loads, pose)
+    for a, b in LOOPS:
+        frame.add_spring(f"{a}{b}", a, b, loads.rubber_stiffness, preload=preloads[f"{a}{b}"])
         element_part[f"{a}{b}"] = "rubber"
     contacts = []
     if any(stop.found for stop in stops):

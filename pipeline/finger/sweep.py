@@ -26,6 +26,7 @@ from linkfinger.fea.stress import peak_von_mises_many
 from linkfinger.pipeline.errors import AnalysisError
 from linkfinger.pipeline.finger.frame import tip_force_vectors
 from linkfinger.pipeline.finger.load_case import DEPTH_SAMPLES, PoseResult, analyse_pose, finger_model, materials
+from linkfinger.pipeline.finger.loops import LOOPS, loop_forces_many
 from linkfinger.pipeline.finger.sections import finger_sections
 from linkfinger.pipeline.finger.stops import gaps as stop_gaps
 from linkfinger.pipeline.modes.strength import printed_walls
@@ -149,8 +150,12 @@ class PoseEvaluator:
         forces = np.zeros((len(cds), len(model.frame.nodes), 3))
         forces[:, self.k_tip, :2] = tip_force_vectors(th1, th2, self.config.loads)
         gaps = {"contact_gaps": stop_gaps(model.stops, th1, th2)} if model.stops else {}
+        points = kinematics.points_many(linkage, th1, th2)
+        springs = [name for name, member in model.frame.members.items() if member.kind == "spring"]
+        loops = loop_forces_many(linkage, self.config.loads, points)  # each pose stretches the loops its own way
+        preloads = loops[:, [[f"{a}{b}" for a, b in LOOPS].index(name) for name in springs]]
         try:
-            return solve_batch(model.frame, model.node_xy(kinematics.points_many(linkage, th1, th2)), forces, **gaps)
+            return solve_batch(model.frame, model.node_xy(points), forces, spring_preloads=preloads, **gaps)
         except FrameError as exc:
             match = re.match(r"pose (\d+):", str(exc))
             where = ""

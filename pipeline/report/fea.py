@@ -18,7 +18,8 @@ def load_case_text(config) -> str:
         f"(-90° = normal to the pad, pressing it dorsally); strings C-D and D-G tension-only, "
         f"pretension {loads.string_N:g} N, Ø{loads.string_diameter:g} mm {loads.string_material}, "
         f"E = {loads.resolved_string_modulus:g} MPa; "
-        f"rubber loops E-F and F-I preload {loads.rubber_N:g} N, k = {loads.rubber_stiffness:g} N/mm; "
+        f"rubber loops E-F and F-I {loads.rubber_N:g} N with the finger straight, k = {loads.rubber_stiffness:g} N/mm "
+        "(their force at a pose grows with their stretch since); "
         f"MCP (A) clamped, pins at PIP (B) and DIP (H). Material {material.name}: E = {material.E:g} MPa, "
         f"allowable {material.yield_strength:g} MPa: {member_allowable(config)[1]}; {config.fea.theory} beams."
     )
