@@ -21,7 +21,7 @@ sys.path[:] = [p for p in sys.path if Path(p or ".").resolve() != _HERE]
 import numpy as np  # noqa: E402
 
 from linkfinger.cad import kinematics  # noqa: E402
-from linkfinger.fea.batch import solve_batch, stack_poses  # noqa: E402
+from linkfinger.fea.batch import pose_inputs, solve_batch  # noqa: E402
 from linkfinger.fea.solver import solve  # noqa: E402
 from linkfinger.pipeline.config.loader import load_config  # noqa: E402
 from linkfinger.pipeline.finger.frame import build_finger_frame  # noqa: E402
@@ -70,8 +70,8 @@ def main(n: int = 100, reference: int = 50) -> None:
                                  part_material, string_material, config.fea.theory,
                                  linkage=config.design.linkage).frame for pose in grid]
     _, t_loop = _timed(lambda: [solve(f) for f in frames])
-    xy, forces = stack_poses(frames)
-    _, t_batch = _timed(solve_batch, frames[0], xy, forces)
+    inputs = pose_inputs(frames)
+    _, t_batch = _timed(lambda: solve_batch(frames[0], **inputs))
     print(f"solver only, {len(frames)} poses: solve(frame) loop {t_loop:.3f} s, solve_batch {t_batch:.3f} s "
           f"(ratio {t_loop / t_batch:.1f})")
 

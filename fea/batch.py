@@ -16,7 +16,7 @@ from dataclasses import fields
 
 import numpy as np
 
-from linkfinger.fea.batch_result import BatchResult, spring_preloads_of, stack_poses  # noqa: F401  (re-exported)
+from linkfinger.fea.batch_result import BatchResult, pose_inputs, stack_poses  # noqa: F401  (re-exported)
 from linkfinger.fea.errors import FrameInputError, MechanismError
 from linkfinger.fea.frame.core import Options, Solution, check_options, solve_poses
 from linkfinger.fea.model import Frame

@@ -125,15 +125,33 @@ class BatchResult:
 
 def stack_poses(frames) -> tuple[np.ndarray, np.ndarray]:
     """(xy (P, n, 2), nodal_forces (P, n, 3)) of frames that share one topology (same node and
-    element names in the same order, same member point loads), ready for
-    ``solve_batch(frames[0], *stack_poses(frames))``."""
+    element names in the same order, same member point loads, same pretensions and preloads), ready
+    for ``solve_batch(frames[0], *stack_poses(frames))``; frames whose springs' preloads differ (a
+    spring the pose stretches) need ``solve_batch(frames[0], **pose_inputs(frames))``."""
+    inputs = pose_inputs(frames)
+    preloads = inputs["spring_preloads"]
+    differ = np.flatnonzero((preloads != preloads[:1]).any(axis=0)) if preloads.size else []
+    if len(differ):
+        springs = [name for name, m in frames[0].members.items() if m.kind == "spring"]
+        p = int(np.flatnonzero(preloads[:, differ[0]] != preloads[0, differ[0]])[0])
+        raise FrameInputError(f"frames[{p}] has another preload of spring '{springs[differ[0]]}' than frames[0]: "
+                              "solve_batch(frames[0], **pose_inputs(frames)) gives each pose its own")
+    return inputs["xy"], inputs["nodal_forces"]
+
+
+def pose_inputs(frames) -> dict:
+    """``solve_batch``'s xy, nodal_forces and spring_preloads (P, springs) of frames that share one
+    topology (as :func:`stack_poses`) but whose springs' preloads may differ per pose:
+    ``solve_batch(frames[0], **pose_inputs(frames))``."""
     frames = list(frames)
     if not frames:
         raise FrameInputError("frames is empty: need at least one Frame")
     nodes, members, member_loads = list(frames[0].nodes), list(frames[0].members), frames[0].member_loads
+    springs = [name for name, m in frames[0].members.items() if m.kind == "spring"]
     index = {name: i for i, name in enumerate(nodes)}
     xy = np.empty((len(frames), len(nodes), 2))
     forces = np.zeros((len(frames), len(nodes), 3))
+    preloads = np.empty((len(frames), len(springs)))
     for p, frame in enumerate(frames):
         if list(frame.nodes) != nodes or list(frame.members) != members:
             raise FrameInputError(f"frames[{p}] has other nodes or elements than frames[0]: one topology is needed")
@@ -144,21 +162,12 @@ def stack_poses(frames) -> tuple[np.ndarray, np.ndarray]:
                  if m.kind != "spring" and m.initial_force != frames[0].members[name].initial_force]
         if other:
             raise FrameInputError(f"frames[{p}] has another pretension of '{other[0]}' than frames[0]: solve_batch "
-                                  "applies the template's at every pose (a spring's may differ: spring_preloads_of)")
+                                  "applies the template's at every pose (only a spring's preload may differ)")
         xy[p] = [(node.x, node.y) for node in frame.nodes.values()]
         for load in frame.nodal_loads:
             forces[p, index[load.node]] += (load.fx, load.fy, load.mz)
-    return xy, forces
-
-
-def spring_preloads_of(frames) -> np.ndarray:
-    """(P, springs) each frame's spring preloads, in the frame's order: ``solve_batch``'s
-    ``spring_preloads`` for frames whose springs the pose stretches (with :func:`stack_poses`)."""
-    frames = list(frames)
-    if not frames:
-        raise FrameInputError("frames is empty: need at least one Frame")
-    springs = [name for name, m in frames[0].members.items() if m.kind == "spring"]
-    return np.array([[frame.members[name].initial_force for name in springs] for frame in frames], dtype=float)
+        preloads[p] = [frame.members[name].initial_force for name in springs]
+    return {"xy": xy, "nodal_forces": forces, "spring_preloads": preloads}
 
 
 def batch_of(results, xy, nodal_forces) -> BatchResult:

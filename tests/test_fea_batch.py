@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from linkfinger.fea import EquilibriumError, Frame, FrameInputError, MechanismError, StringIterationError
-from linkfinger.fea.batch import solve_batch, spring_preloads_of, stack_poses
+from linkfinger.fea.batch import pose_inputs, solve_batch, stack_poses
 from linkfinger.fea.solver import solve
 
 STEEL = SimpleNamespace(E=200e3, nu=0.3)
@@ -248,9 +248,11 @@ def test_finger_frame_poses_match_single_solves():
     frames = [build_finger_frame(kinematics.pose(config.design.linkage, cd, dg), sections, config.loads, part,
                                  string, config.fea.theory, linkage=config.design.linkage).frame
               for cd, dg in kinematics.coupled_path(config.design.linkage, 5)]
-    preloads = spring_preloads_of(frames)
-    assert np.ptp(preloads, axis=0).min() > 1.0  # the loops stretch along the path: their preloads differ
-    batch = solve_batch(frames[0], *stack_poses(frames), spring_preloads=preloads)
+    inputs = pose_inputs(frames)
+    assert np.ptp(inputs["spring_preloads"], axis=0).min() > 1.0  # the loops stretch along the path
+    with pytest.raises(FrameInputError, match=r"frames\[1\] has another preload of spring 'EF'.*pose_inputs"):
+        stack_poses(frames)  # which would give every pose the first one's
+    batch = solve_batch(frames[0], **inputs)
     assert batch.condensed_chains == solve(frames[0]).condensed_chains > 0
     _assert_matches(batch, frames)
 
