@@ -105,8 +105,10 @@ def test_frame_mechanism_is_bad_input(tmp_path, capsys):
 
 
 def test_unloaded_finger_has_no_finite_safety_factor_and_valid_json(capsys):
-    """No tip load, pretension or preload: no stress, FoS infinite -> null in JSON (JSON has no inf)."""
-    unloaded = ["--set", "loads.tip_N=0", "--set", "loads.string_N=0", "--set", "loads.rubber_N=0"]
+    """No tip load, pretension, preload or loop stiffness (a flexed loop pulls): no stress, FoS
+    infinite -> null in JSON (JSON has no inf)."""
+    unloaded = ["--set", "loads.tip_N=0", "--set", "loads.string_N=0", "--set", "loads.rubber_N=0",
+                "--set", "loads.rubber_stiffness=0"]
     code, data = run_json(capsys, "fea", "--sweep", "3", *unloaded)
     assert code == 0
     assert data["pose"]["max_von_mises_MPa"] == pytest.approx(0.0, abs=1e-9)

@@ -151,13 +151,76 @@ def test_fork_torque_split_matches_its_closed_form():
     assert fork_section(cheek) is None
 
 
-def test_default_grasp_ejects_and_says_so(verdict):
+def test_default_grasp_ejects_says_so_and_is_checked_closing_on_nothing(verdict):
     entry = verdict.cases["grasp"]
-    assert entry["fos"] == math.inf and entry["governing"] is None
-    assert "ejection" in entry["note"] and "intermediate" in entry["note"]
+    assert "ejection" in entry["note"] and "intermediate" in entry["note"] and "full-flexion stops" in entry["note"]
+    assert {m.load_case for m in verdict.modes} >= {"grasp"}
+    grasp_modes = [m for m in verdict.modes if m.load_case == "grasp"]
+    assert entry["fos"] == min(m.fos for m in grasp_modes) < math.inf
 
 
-def test_grasp_loads_reach_the_mcp():
+def _unit(a, b):
+    return (b - a) / np.linalg.norm(b - a)
+
+
+def test_an_empty_finger_is_held_at_its_flexion_stops_against_the_actuators_pull():
+    """Ejected: the actuator closes the finger on to its stops. The strings keep the pull (T_CD = F,
+    T_DG = F / 2, constant forces), nothing leaves the finger (the MCP reaction is ~0), and the DIP
+    pin's force follows from the distal's statics: the D-G pull, the F-I loop and the DIP stop's force
+    (its magnitude from the moment balance about H)."""
+    config = load_config()
+    sections = model_sections(config)
+    pinch = sweep(config, sections, None, None, forces=True, detail=False)
+    pull = gg.grasp_actuator_force(config, pinch)
+    gate = gg.grasp_gate(config, sections, {}, pinch)
+    assert gate.grasp.ejected and gate.missing_stop is None
+    low = gate.lowest
+    th1, th2 = stop_angles(config)
+    assert low.pip_deg == pytest.approx(180.0 - math.degrees(th1)) and low.dip_deg == pytest.approx(
+        180.0 - math.degrees(th2))
+    assert low.forces["CD"] == pytest.approx(pull, rel=1e-6) and low.forces["DG"] == pytest.approx(pull / 2, rel=1e-6)
+    assert low.forces["A"] < 1e-6 * pull
+    pose = kinematics.pose_at_angles(config.design.linkage, th1, th2)
+    p = {k: np.asarray(v, dtype=float) for k, v in pose.points.items()}
+    t = kinematics.frames(config.design.linkage, th1, th2)[1]
+    stop = _stop(config, "DIP")
+    point, normal = (t @ np.array([*stop.point, 0.0, 1.0]))[:2], t[:2, :2] @ np.asarray(stop.normal)
+    on_distal = low.forces["DG"] * _unit(p["G"], p["D"]) + low.forces["FI"] * _unit(p["I"], p["F"])
+    moment = _cross(p["G"] - p["H"], low.forces["DG"] * _unit(p["G"], p["D"])) + _cross(
+        p["I"] - p["H"], low.forces["FI"] * _unit(p["I"], p["F"]))
+    contact = -moment / _cross(point - p["H"], normal)
+    assert contact > 0
+    assert low.forces["H"] == pytest.approx(float(np.hypot(*(on_distal + contact * normal))), rel=1e-4)
+
+
+def test_a_grasp_ending_at_a_stroke_end_carries_its_stop_moment(monkeypatch):
+    """The intermediate on a 30 mm cylinder, the distal closing to D-G's stroke end: the statics puts a
+    DIP stop moment (-667 N mm) between intermediate and distal. The frame must carry it, so that its
+    strings hold the grasp's tensions (without it, D-G went slack at its 10 N pretension)."""
+    from test_grasp import _resting_height
+
+    from linkfinger.pipeline.cases.grasp import power_grasp
+
+    config = load_config()
+    sections = model_sections(config)
+    pinch = sweep(config, sections, None, None, forces=True, detail=False)
+    grasp = power_grasp(config, 30.0, (42.0, _resting_height(30.0, 42.0)), gg.grasp_actuator_force(config, pinch))
+    assert grasp.sequence[-1] == "DIP stroke end" and not grasp.ejected and grasp.stop_moments["DIP"] < -100.0
+    monkeypatch.setattr(gg, "grasp_result", lambda config, force: (grasp, ""))
+    gate = gg.grasp_gate(config, sections, {}, pinch)
+    for name in ("CD", "DG"):
+        assert gate.lowest.forces[name] == pytest.approx(grasp.string_tensions[name], rel=1e-3), name
+
+
+def test_a_grasp_without_flexion_stops_fails_naming_the_joint():
+    v = evaluate(load_config(overrides=["fea.joint_stops=false", 'check.cases=["pinch", "grasp"]',
+                                        "fea.sweep_grid=5"]))
+    governing = v.governing
+    assert not v.passed and governing.mode == "joint stop" and governing.fos == 0.0 and governing.load_case == "grasp"
+    assert "actuator's pull" in v.cases["grasp"]["note"]
+
+
+def test_grasp_loads_reach_the_mcp(monkeypatch):
     """With the contacts held (ejection overridden), the MCP reaction balances the contact forces: the
     strings and loops are internal to the finger."""
     config = load_config()
@@ -165,12 +228,8 @@ def test_grasp_loads_reach_the_mcp():
     pinch = sweep(config, sections, None, None, forces=True, detail=False)
     grasp, _ = gg.grasp_result(config, 40.0)
     held = replace(grasp, ejected=())
-    original = gg.grasp_result
-    try:
-        gg.grasp_result = lambda config, force: (held, "")
-        gate = gg.grasp_gate(config, sections, {}, pinch)
-    finally:
-        gg.grasp_result = original
+    monkeypatch.setattr(gg, "grasp_result", lambda config, force: (held, ""))
+    gate = gg.grasp_gate(config, sections, {}, pinch)
     total = sum(np.asarray(f) for _, f in held.frame_loads().contact_forces.values())
     assert gate.lowest.forces["A"] == pytest.approx(float(np.hypot(*total)), rel=1e-6)
     assert gate.lowest.pip_deg == pytest.approx(grasp.pose.pip_deg)

@@ -77,9 +77,10 @@ class MissingStop(AnalysisError):
     """A load case needs a joint stop the CAD does not have (or the frame does not model)."""
 
 
-def stop_angles(config, direction: str = "flexion") -> tuple[float, float]:
-    """(theta1, theta2) rad with both joints at their ``direction`` stops: where the dorsal load
-    (direction "flexion") drives the finger. MissingStop names a joint without that stop."""
+def stop_angles(config, direction: str = "flexion", load: str = "the dorsal load") -> tuple[float, float]:
+    """(theta1, theta2) rad with both joints at their ``direction`` stops: where the dorsal load (and
+    the actuator's pull on an empty finger) drives it (direction "flexion"). MissingStop names a
+    joint without that stop and the ``load`` it cannot carry."""
     from linkfinger.pipeline.finger.load_case import STOP_SEARCH_DEG, joint_stops_of
 
     stops = {s.joint: s for s in joint_stops_of(config) if s.direction == direction}
@@ -87,5 +88,5 @@ def stop_angles(config, direction: str = "flexion") -> tuple[float, float]:
         if joint not in stops:
             why = ("fea.joint_stops = false: the frame models no stop" if not config.fea.joint_stops else
                    f"nothing stops it within {STOP_SEARCH_DEG:g} deg beyond the stroke (cad.stops)")
-            raise MissingStop(f"the {joint} joint has no {direction} stop to carry the dorsal load: {why}")
+            raise MissingStop(f"the {joint} joint has no {direction} stop to carry {load}: {why}")
     return math.radians(stops["PIP"].theta_deg), math.radians(stops["DIP"].theta_deg)

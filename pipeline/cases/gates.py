@@ -7,7 +7,7 @@ from dataclasses import replace
 
 from linkfinger.cad import kinematics
 from linkfinger.pipeline.cases.catalog import MissingStop, in_plane_config, pose_box, stop_angles
-from linkfinger.pipeline.cases.grasp_gate import grasp_gate
+from linkfinger.pipeline.cases.grasp_gate import grasp_actuator_force, grasp_gate
 from linkfinger.pipeline.cases.lateral import lateral_allowable, lateral_gate
 from linkfinger.pipeline.continuum.corner_kt import corner_factors
 from linkfinger.pipeline.finger.nonlinear import LargeRotationFailure, nonlinear_gate
@@ -62,13 +62,16 @@ def in_plane_gate(config, case: str, sections, corners, progress=None):
                  box=pose_box(config, case), detail=False, angles=angles)
 
 
-def missing_stop_row(config, exc: MissingStop) -> ModeRow:
-    """A failing row for a dorsal load nothing can carry (FoS 0)."""
+def missing_stop_row(config, exc: MissingStop, case: str = "dorsal", load: float | None = None) -> ModeRow:
+    """A failing row for a load nothing can carry (FoS 0): the dorsal push (the strings go slack), or
+    the grasp's actuator on an empty finger (``load`` its pull, N)."""
     linkage = config.design.linkage
     cd, dg = linkage.range_of("CD")[0], linkage.range_of("DG")[0]
     pose = kinematics.pose(linkage, cd, dg)
-    return ModeRow("joint stop", str(exc).split(":")[0].removeprefix("the "), pose_of(pose), config.loads.dorsal_N,
-                   0.0, "N", f"{exc}; the strings go slack under a dorsal load (cases.catalog)", "dorsal")
+    why = ("the strings go slack under a dorsal load" if case == "dorsal" else
+           "the actuator pulls the empty finger past its stroke")
+    return ModeRow("joint stop", str(exc).split(":")[0].removeprefix("the "), pose_of(pose),
+                   config.loads.dorsal_N if load is None else load, 0.0, "N", f"{exc}; {why} (cases.catalog)", case)
 
 
 def lateral_modes(config, gate, corners, hole_kt) -> list:
@@ -117,7 +120,7 @@ def case_modes(config, case: str, sections, corners, hole_kt, pinch_gate, notes:
     if case == "grasp":
         gate = grasp_gate(config, sections, corner_factors(corners), pinch_gate)
         notes[case] = gate.note
-        if gate.lowest is None:
-            return []
+        if gate.missing_stop is not None:
+            return [missing_stop_row(config, gate.missing_stop, "grasp", grasp_actuator_force(config, pinch_gate))]
         return in_plane_modes(config, gate, corners, hole_kt, "grasp")
     return []

@@ -12,10 +12,13 @@ pull, ``cases.grasp``). At the pose where the finger closes on the cylinder, the
   springs' preloads (the sweep's own: ``finger.loops`` at the pose, as the grasp's statics has them);
 - a stop moment (a joint at its stroke end) as equal and opposite couples on the two parts.
 
-A phalanx whose contact force would be negative cannot hold the cylinder (ejection): the finger opens
-and lets it go, there is no grasp to load the parts, and the case has no modes but a note saying so
-(in ``check``, the report and the JSON). No placement that both phalanges grip (another design,
-another diameter) leaves the case without modes too, with its note.
+A phalanx whose contact force would be negative cannot hold the cylinder (ejection): the cylinder is
+pushed out, and the actuator, still pulling, closes the empty finger on to its full-flexion stops
+(``cases.catalog.stop_angles``). No placement that both phalanges grip (another design, another
+diameter) ends there too. The case is then checked at the stops, with T_CD and T_DG of the same pull
+as constant forces (a stalled actuator keeps pulling whatever the parts give), the loops at their
+force there, and the stops carrying the rest; its note says why (in ``check``, the report and the
+JSON). Without a flexion stop nothing holds the finger against its actuator: the case fails (FoS 0).
 """
 
 from __future__ import annotations
@@ -24,11 +27,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from linkfinger.pipeline.cases.grasp import default_grasp_cylinders, power_grasp
+from linkfinger.pipeline.cases.catalog import MissingStop, stop_angles
+from linkfinger.pipeline.cases.grasp import ROUTINGS, default_grasp_cylinders, power_grasp
 from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.sweep import FORCES, PoseEvaluator
 
 PIN_OF = {"PIP": ("B", "proximal"), "DIP": ("H", "intermediate")}
+CONSTANT_FORCE_EA = 1e-9  # of the string's EA: its tension moves by ~1e-9 x EA x the strain the parts give
 
 
 @dataclass
@@ -38,6 +43,7 @@ class GraspGate:
     largest: dict
     grasp: object  # the GraspResult
     note: str = ""
+    missing_stop: object = None  # the MissingStop when nothing holds the finger against its actuator
 
 
 def grasp_actuator_force(config, pinch_gate) -> float:
@@ -77,17 +83,37 @@ def _on_bone(model, pose, point):
 def ejection_note(grasp) -> str:
     forces = ", ".join(f"{part} {c.force:.3g} N" for part, c in grasp.contacts.items() if c.touching)
     return (f"the {' and the '.join(grasp.ejected)} cannot hold the {grasp.diameter:g} mm cylinder (contact forces "
-            f"{forces} at {grasp.actuator_force:.4g} N of pull): the finger does not grasp it (ejection), so the "
-            "grasp loads no part")
+            f"{forces} at {grasp.actuator_force:.4g} N of pull): the finger does not grasp it (ejection)")
+
+
+def closing_on_nothing(config, sections, factors, actuator_force: float, why: str, grasp=None) -> GraspGate:
+    """The actuator's pull with nothing held (the cylinder ejected, or no placement grips it): the
+    finger closes on to its full-flexion stops, which carry T_CD and T_DG (module docstring)."""
+    try:
+        th1, th2 = stop_angles(config, load="the actuator's pull")
+    except MissingStop as exc:  # nothing holds the finger against its actuator: it fails (gates.py)
+        return GraspGate([], None, {}, grasp, f"{why}; {exc}", missing_stop=exc)
+    flat = replace(config, loads=replace(config.loads, tip_N=0.0))
+    evaluate = PoseEvaluator(flat, sections, factors)
+    frame = evaluate.model.frame
+    for name, share in zip(("CD", "DG"), ROUTINGS["through"]):
+        member = frame.members[name]
+        # the actuator pulls with its force whatever the parts' deflection: a string of negligible EA
+        # keeps its pretension (an elastic string would relax as the stops and bones give)
+        weak = replace(member.material, E=member.material.E * CONSTANT_FORCE_EA)
+        frame.members[name] = replace(member, initial_force=share * actuator_force, material=weak)
+    (pose,) = evaluate.at_angles(np.array([th1]), np.array([th2]))
+    note = (f"{why}; the actuator's {actuator_force:.4g} N then closes the finger on to its full-flexion stops, "
+            f"which carry the strings' pull: checked there (PIP {pose.pip_deg:.1f}°, DIP {pose.dip_deg:.1f}°)")
+    return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp, note)
 
 
 def grasp_gate(config, sections, factors, pinch_gate) -> GraspGate:
     """The grasp's frame at the pose where the finger closes on the cylinder (module docstring)."""
-    grasp, why = grasp_result(config, grasp_actuator_force(config, pinch_gate))
-    if grasp is None:
-        return GraspGate([], None, {}, None, why)
-    if grasp.ejected:
-        return GraspGate([], None, {}, grasp, ejection_note(grasp))
+    actuator = grasp_actuator_force(config, pinch_gate)
+    grasp, why = grasp_result(config, actuator)
+    if grasp is None or grasp.ejected:
+        return closing_on_nothing(config, sections, factors, actuator, why or ejection_note(grasp), grasp)
     loads = grasp.frame_loads()
     flat = replace(config, loads=replace(config.loads, tip_N=0.0))
     evaluate = PoseEvaluator(flat, sections, factors)
@@ -101,7 +127,7 @@ def grasp_gate(config, sections, factors, pinch_gate) -> GraspGate:
     for joint, moment in loads.stop_moments.items():
         if moment:
             pin, fork = PIN_OF[joint]
-            frame.add_nodal_load(pin, mz=float(moment))
-            frame.add_nodal_load(model.frame.members[model.bone_elements[fork][-1]].start, mz=-float(moment))
+            evaluate.add_nodal_load(pin, mz=float(moment))
+            evaluate.add_nodal_load(model.frame.members[model.bone_elements[fork][-1]].start, mz=-float(moment))
     (pose,) = evaluate.at_angles(np.array([grasp.pose.theta1]), np.array([grasp.pose.theta2]))
     return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp)

@@ -116,11 +116,18 @@ class PoseEvaluator:
                                          [len(self.model.element_stations[n]) for n in self.elements])
         if not self.elements:
             raise AnalysisError("the finger frame has no stress station: every cut of its members lies in a hole")
+        # loads at every pose besides the tip's, in global axes (the grasp's stop couples): the batch
+        # solve takes these arrays, not the template frame's nodal loads
+        self.nodal_loads = np.zeros((len(self.model.frame.nodes), 3))
         self.factor = np.ones(len(self.station_sections))
         self.factor_key = [None] * len(self.station_sections)
         for key, kt in (factors or {}).items():
             k = self._station_index(*key)
             self.factor[k], self.factor_key[k] = kt, key
+
+    def add_nodal_load(self, node: str, fx: float = 0.0, fy: float = 0.0, mz: float = 0.0) -> None:
+        """A load at ``node`` at every pose (global axes), added to the tip's."""
+        self.nodal_loads[list(self.model.frame.nodes).index(node)] += (fx, fy, mz)
 
     def _station_index(self, member: str, position: float) -> int:
         name, x = self.model.element_at(member, position)
@@ -147,8 +154,8 @@ class PoseEvaluator:
     def solve(self, cds, dgs, th1, th2):
         """The BatchResult of the load case at the poses (CD, DG) (joint angles th1, th2)."""
         linkage, model = self.config.design.linkage, self.model
-        forces = np.zeros((len(cds), len(model.frame.nodes), 3))
-        forces[:, self.k_tip, :2] = tip_force_vectors(th1, th2, self.config.loads)
+        forces = np.repeat(self.nodal_loads[None], len(cds), axis=0)
+        forces[:, self.k_tip, :2] += tip_force_vectors(th1, th2, self.config.loads)
         gaps = {"contact_gaps": stop_gaps(model.stops, th1, th2)} if model.stops else {}
         points = kinematics.points_many(linkage, th1, th2)
         springs = [name for name, member in model.frame.members.items() if member.kind == "spring"]

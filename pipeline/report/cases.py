@@ -28,7 +28,8 @@ def _grasp(config):
     force = grasp_actuator_force(config, pinch)
     grasp, why = grasp_result(config, force)
     if grasp is None:
-        return {"grasp": None, "note": why}, f"no grasp: {why}"
+        return {"grasp": None, "note": why}, (f"no grasp: {why}; the actuator closes the empty finger on to its "
+                                              "full-flexion stops, where the gate checks the case")
     data = grasp.to_dict()
     p = grasp.pose
     rows = [[part, "yes" if c.touching else "no", f"{c.force:.4g}" if c.touching else "-",
@@ -42,7 +43,8 @@ def _grasp(config):
         text_table(["phalanx", "touching", "contact force N", ""], rows, ".4g"),
         f"equilibrium residuals (N mm): {', '.join(f'{k} {v:.2g}' for k, v in grasp.residuals.items())}",
         ("ejection: " + ", ".join(grasp.ejected) + " cannot hold the cylinder (a negative contact force); "
-         "the grasp loads no part") if grasp.ejected else "every touching phalanx holds (no ejection)",
+         "the actuator then closes the empty finger on to its full-flexion stops, where the gate checks the "
+         "case") if grasp.ejected else "every touching phalanx holds (no ejection)",
     ])
     return {"grasp": data}, text
 
