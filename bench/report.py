@@ -12,7 +12,10 @@ medians are printed (on these noisy machines, the comparison to trust).
    - warm: the same design again, the continuum solutions and the frame convergence study read
      from the cache;
    - loads x 0.8: every load of the paper's case 20 % smaller (tip, string, rubber loop; the other
-     cases follow the tip), so the continuum models reuse their stored solutions, scaled;
+     cases follow the tip). The loops' pull at a pose is rubber_N plus rubber_stiffness x their
+     stretch (``pipeline.finger.loops``), a term a smaller rubber_N does not scale: where the models'
+     pose stretches a loop their load pattern changes and they are solved again (with
+     ``loads.rubber_stiffness = 0`` they reuse their stored solutions, scaled);
    - --no-cache: as cold, bypassing the cache.
    Peak memory is the largest sum over the command and its children (the worker, the slicers) of
    their proportional set size (PSS: private pages plus a share of the shared ones), sampled every
@@ -41,7 +44,7 @@ TARGET_S = 10.0
 TARGET_GB = 1.0
 # the paper's 20 / 10 / 5 N x 0.8 (x 1.2 would make the default marginal, FoS 2.16 < 1.1 x 2, and the
 # report would add the what-to-change search)
-SCALED_LOADS = ("loads.tip_N=16", "loads.string_N=8", "loads.rubber_N=4", "loads.rubber_stiffness=0.4")
+SCALED_LOADS = ("loads.tip_N=16", "loads.string_N=8", "loads.rubber_N=4")
 
 
 def _pss(pid: int) -> int | None:
