@@ -117,8 +117,10 @@ def test_lug_tension_through_the_hole_by_hand_bth1():
 
 
 def fos_map(verdict) -> dict:
-    """(load case, mode, place without the hardware in brackets) -> FoS"""
-    found = {(m.load_case, m.mode, m.location.split(" (")[0]): m.fos for m in verdict.modes}
+    """(load case, mode, place without the hardware in brackets) -> FoS; a member-stress mode is one
+    mode of its case wherever its governing station is (the lowest over every station)"""
+    found = {(m.load_case, m.mode, "" if m.mode.startswith("member stress") else m.location.split(" (")[0]): m.fos
+             for m in verdict.modes}
     assert len(found) == len(verdict.modes)
     return found
 
@@ -138,8 +140,10 @@ LATERAL_FACTOR = {"member stress (lateral)": min(20, math.sqrt(3) * 16) / min(33
 def test_weakening_one_thing_lowers_exactly_its_modes(override, lowered, factor):
     base, weak = fos_map(verdict_of()), fos_map(verdict_of(override))
     assert set(weak) == set(base)
-    assert {key[0] for key in base} == {"pinch", "dorsal", "lateral"}  # each case's modes, compared per case
+    assert {key[0] for key in base} == {"pinch", "grasp", "dorsal", "lateral"}  # each case's modes, per case
     for key, fos in base.items():
+        if fos > 1e9 and weak[key] > 1e9:  # round-off alone (the MCP hole of the empty finger at its stops: the
+            continue  # strings, loops and stops are internal, nothing reaches A)
         if key[1] in lowered:
             if math.isinf(fos):  # a mode that carries nothing (the dorsal case's slack strings) still does not
                 assert math.isinf(weak[key]), key
@@ -189,7 +193,7 @@ def test_fewer_perimeters_lower_the_member_stress_mode_of_sparse_parts():
 def test_the_papers_solid_bulk_criterion_stays_reproducible():
     solid = verdict_of("material.as_printed=false")
     members = [m for m in solid.modes if m.mode.startswith("member")]
-    assert {m.load_case for m in members} == {"pinch", "dorsal", "lateral"}
+    assert {m.load_case for m in members} == {"pinch", "grasp", "dorsal", "lateral"}
     assert all(m.capacity == 70.0 for m in members)  # Herath et al. (2018), section 6: PLA yield 70 MPa
     assert one(solid, "plate tension at hole", "PIP pin hole B of the intermediate").capacity > \
         one(verdict_of(), "plate tension at hole", "PIP pin hole B of the intermediate").capacity
