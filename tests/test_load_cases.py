@@ -193,6 +193,45 @@ def test_an_empty_finger_is_held_at_its_flexion_stops_against_the_actuators_pull
     assert low.forces["H"] == pytest.approx(float(np.hypot(*(on_distal + contact * normal))), rel=1e-4)
 
 
+def test_the_pull_that_closes_the_empty_finger_against_its_loops_by_virtual_work():
+    """The weakest pull that still closes the empty finger on to its stops (bisected on
+    closes_against_loops, the moment balances) does no net work, with the loops, on a virtual flexion
+    of one joint: tension x the change of its length, by central differences of the D-H points."""
+    config = load_config()
+    L = config.design.linkage
+    th = np.array(stop_angles(config))
+    assert gg.closes_against_loops(config, *th, 231.2) and not gg.closes_against_loops(config, *th, 0.5)
+    lo, hi = 0.5, 231.2
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if gg.closes_against_loops(config, *th, mid) else (mid, hi)
+    pull = hi
+    loops = {name: f for name, f in zip(("EF", "FI"), _hooke_loops(config, th))}
+    tension = {"CD": pull, "DG": pull / 2, **loops}
+
+    def lengths(angles):
+        p = kinematics.points_at_angles(L, *angles)
+        return {a + b: float(np.hypot(*(p[b] - p[a]))) for a, b in ("CD", "DG", "EF", "FI")}
+
+    work = []
+    for joint in (0, 1):
+        step = np.zeros(2)
+        step[joint] = 1e-6
+        plus, minus = lengths(th + step), lengths(th - step)
+        done = [-tension[n] * (plus[n] - minus[n]) for n in tension]  # a member's pull does -N dl
+        work.append(abs(sum(done)) / max(abs(d) for d in done))
+    assert min(work) < 1e-5
+
+
+def _hooke_loops(config, th):
+    """The loops' forces at joint angles th: rubber_N + k x (length - length straight)."""
+    L, loads = config.design.linkage, config.loads
+    straight = kinematics.pose(L, L.range_of("CD")[1], L.range_of("DG")[1])
+    pose = kinematics.pose_at_angles(L, *th)
+    return [max(0.0, loads.rubber_N + loads.rubber_stiffness * (getattr(pose, n) - getattr(straight, n)))
+            for n in ("EF", "FI")]
+
+
 def test_a_grasp_ending_at_a_stroke_end_carries_its_stop_moment(monkeypatch):
     """The intermediate on a 30 mm cylinder, the distal closing to D-G's stroke end: the statics puts a
     DIP stop moment (-667 N mm) between intermediate and distal. The frame must carry it, so that its

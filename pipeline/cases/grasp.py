@@ -180,12 +180,12 @@ def _with_force(c: PhalanxContact, force: float) -> PhalanxContact:
     return PhalanxContact(c.part, c.touching, c.gap, c.point, c.normal, float(force))
 
 
-def _unit(a, b) -> np.ndarray:
+def unit_vector(a, b) -> np.ndarray:
     d = np.asarray(b, float) - np.asarray(a, float)
     return d / np.linalg.norm(d)
 
 
-def _moment(about, point, force) -> float:
+def moment_about(about, point, force) -> float:
     r = np.asarray(point) - np.asarray(about)
     return float(r[0] * force[1] - r[1] * force[0])
 
@@ -194,17 +194,18 @@ def _equilibrium(pose, tensions, loops, contacts, stops):
     """Solve the two moment balances for the contact forces (and stop moments); residuals in N mm."""
     p = pose.points
     B, H = p["B"], p["H"]
-    distal = (_moment(H, p["G"], tensions["DG"] * _unit(p["G"], p["D"]))
-              + _moment(H, p["I"], loops["FI"] * _unit(p["I"], p["F"])))
-    pair = (_moment(B, p["D"], tensions["CD"] * _unit(p["D"], p["C"]))
-            + _moment(B, p["F"], loops["EF"] * _unit(p["F"], p["E"])))
+    distal = (moment_about(H, p["G"], tensions["DG"] * unit_vector(p["G"], p["D"]))
+              + moment_about(H, p["I"], loops["FI"] * unit_vector(p["I"], p["F"])))
+    pair = (moment_about(B, p["D"], tensions["CD"] * unit_vector(p["D"], p["C"]))
+            + moment_about(B, p["F"], loops["EF"] * unit_vector(p["F"], p["E"])))
     known = np.array([distal, pair])
     columns = {}
     for part in MOVING:
         c = contacts[part]
         if c.touching:
             on_distal = part == "distal"
-            columns[part] = (_moment(H, c.point, c.normal) if on_distal else 0.0, _moment(B, c.point, c.normal))
+            columns[part] = (moment_about(H, c.point, c.normal) if on_distal else 0.0,
+                             moment_about(B, c.point, c.normal))
     if stops["DIP"]:
         columns["DIP"] = (1.0, 0.0)  # a moment between intermediate and distal: internal to the pair about B
     if stops["PIP"]:

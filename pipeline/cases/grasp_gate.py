@@ -27,9 +27,11 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from linkfinger.cad import kinematics
 from linkfinger.pipeline.cases.catalog import MissingStop, stop_angles
-from linkfinger.pipeline.cases.grasp import ROUTINGS, default_grasp_cylinders, power_grasp
+from linkfinger.pipeline.cases.grasp import ROUTINGS, default_grasp_cylinders, moment_about, power_grasp, unit_vector
 from linkfinger.pipeline.errors import InputError
+from linkfinger.pipeline.finger.loops import loop_forces
 from linkfinger.pipeline.finger.sweep import FORCES, PoseEvaluator
 
 PIN_OF = {"PIP": ("B", "proximal"), "DIP": ("H", "intermediate")}
@@ -103,9 +105,32 @@ def closing_on_nothing(config, sections, factors, actuator_force: float, why: st
         weak = replace(member.material, E=member.material.E * CONSTANT_FORCE_EA)
         frame.members[name] = replace(member, initial_force=share * actuator_force, material=weak)
     (pose,) = evaluate.at_angles(np.array([th1]), np.array([th2]))
-    note = (f"{why}; the actuator's {actuator_force:.4g} N then closes the finger on to its full-flexion stops, "
-            f"which carry the strings' pull: checked there (PIP {pose.pip_deg:.1f}°, DIP {pose.dip_deg:.1f}°)")
+    at = f"(PIP {pose.pip_deg:.1f}°, DIP {pose.dip_deg:.1f}°)"
+    if closes_against_loops(config, th1, th2, actuator_force):
+        note = (f"{why}; the actuator's {actuator_force:.4g} N then closes the finger on to its full-flexion stops, "
+                f"which carry the strings' pull: checked there {at}")
+    else:
+        note = (f"{why}; the actuator's {actuator_force:.4g} N cannot close the empty finger against its rubber "
+                f"loops, which pull harder at the full-flexion stops: checked there anyway {at}")
     return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp, note)
+
+
+def closes_against_loops(config, th1: float, th2: float, actuator_force: float) -> bool:
+    """Whether the strings' pull flexes both joints against the loops at joint angles (th1, th2): the
+    distal about H (D-G against F-I) and intermediate + distal about B (C-D against E-F), the moment
+    balances of ``cases.grasp``. A string always flexes its joint; the loops' moment opposes it."""
+    linkage = config.design.linkage
+    pose = kinematics.pose_at_angles(linkage, th1, th2)
+    p = {name: np.asarray(point, dtype=float) for name, point in pose.points.items()}
+    loops = loop_forces(linkage, config.loads, pose)
+    for about, (string, a, b), (loop, c, d) in (("H", ("DG", "G", "D"), ("FI", "I", "F")),
+                                                ("B", ("CD", "D", "C"), ("EF", "F", "E"))):
+        share = dict(zip(("CD", "DG"), ROUTINGS["through"]))[string]
+        flexing = moment_about(p[about], p[a], share * actuator_force * unit_vector(p[a], p[b]))
+        opening = moment_about(p[about], p[c], loops[loop] * unit_vector(p[c], p[d]))
+        if (flexing + opening) * flexing <= 0.0:
+            return False
+    return True
 
 
 def grasp_gate(config, sections, factors, pinch_gate) -> GraspGate:
