@@ -206,7 +206,9 @@ def test_the_pull_that_closes_the_empty_finger_against_its_loops_by_virtual_work
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if gg.closes_against_loops(config, *th, mid) else (mid, hi)
     pull = hi
-    loops = {name: f for name, f in zip(("EF", "FI"), _hooke_loops(config, th))}
+    from test_rubber_loops import hooke_at_angles
+
+    loops = dict(zip(("EF", "FI"), hooke_at_angles(config, *th)))
     tension = {"CD": pull, "DG": pull / 2, **loops}
 
     def lengths(angles):
@@ -221,15 +223,6 @@ def test_the_pull_that_closes_the_empty_finger_against_its_loops_by_virtual_work
         done = [-tension[n] * (plus[n] - minus[n]) for n in tension]  # a member's pull does -N dl
         work.append(abs(sum(done)) / max(abs(d) for d in done))
     assert min(work) < 1e-5
-
-
-def _hooke_loops(config, th):
-    """The loops' forces at joint angles th: rubber_N + k x (length - length straight)."""
-    L, loads = config.design.linkage, config.loads
-    straight = kinematics.pose(L, L.range_of("CD")[1], L.range_of("DG")[1])
-    pose = kinematics.pose_at_angles(L, *th)
-    return [max(0.0, loads.rubber_N + loads.rubber_stiffness * (getattr(pose, n) - getattr(straight, n)))
-            for n in ("EF", "FI")]
 
 
 def test_a_grasp_ending_at_a_stroke_end_carries_its_stop_moment(monkeypatch):

@@ -15,17 +15,24 @@ from linkfinger.pipeline.finger.sweep import PoseEvaluator, model_sections
 from linkfinger.pipeline.verdict import evaluate
 
 
-def _hooke(config, cd, dg):
-    """(E-F, F-I) force by hand: rubber_N + k x (length at (cd, dg) - length straight)."""
+def hooke_at_angles(config, th1, th2):
+    """(E-F, F-I) force by hand at joint angles (th1, th2): rubber_N + k x (length - length straight),
+    the lengths from the D-H points."""
     linkage, loads = config.design.linkage, config.loads
     (_, cd_hi), (_, dg_hi) = linkage.range_of("CD"), linkage.range_of("DG")
 
-    def lengths(c, d):
-        p = kinematics.points_at_angles(linkage, float(kinematics.theta1(linkage, c)),
-                                        float(kinematics.theta2(linkage, d)))
+    def lengths(a1, a2):
+        p = kinematics.points_at_angles(linkage, a1, a2)
         return np.array([np.hypot(*(p["F"] - p["E"])), np.hypot(*(p["I"] - p["F"]))])
 
-    return np.maximum(loads.rubber_N + loads.rubber_stiffness * (lengths(cd, dg) - lengths(cd_hi, dg_hi)), 0.0)
+    straight = lengths(float(kinematics.theta1(linkage, cd_hi)), float(kinematics.theta2(linkage, dg_hi)))
+    return np.maximum(loads.rubber_N + loads.rubber_stiffness * (lengths(th1, th2) - straight), 0.0)
+
+
+def _hooke(config, cd, dg):
+    """hooke_at_angles at the string lengths (cd, dg)."""
+    linkage = config.design.linkage
+    return hooke_at_angles(config, float(kinematics.theta1(linkage, cd)), float(kinematics.theta2(linkage, dg)))
 
 
 def test_the_frame_preloads_each_loop_with_its_force_at_the_pose():

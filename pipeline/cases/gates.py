@@ -7,7 +7,7 @@ from dataclasses import replace
 
 from linkfinger.cad import kinematics
 from linkfinger.pipeline.cases.catalog import MissingStop, in_plane_config, pose_box, stop_angles
-from linkfinger.pipeline.cases.grasp_gate import grasp_actuator_force, grasp_gate
+from linkfinger.pipeline.cases.grasp_gate import grasp_gate
 from linkfinger.pipeline.cases.lateral import lateral_allowable, lateral_gate
 from linkfinger.pipeline.continuum.corner_kt import corner_factors
 from linkfinger.pipeline.finger.nonlinear import LargeRotationFailure, nonlinear_gate
@@ -121,6 +121,6 @@ def case_modes(config, case: str, sections, corners, hole_kt, pinch_gate, notes:
         gate = grasp_gate(config, sections, corner_factors(corners), pinch_gate)
         notes[case] = gate.note
         if gate.missing_stop is not None:
-            return [missing_stop_row(config, gate.missing_stop, "grasp", grasp_actuator_force(config, pinch_gate))]
+            return [missing_stop_row(config, gate.missing_stop, "grasp", gate.actuator_force)]
         return in_plane_modes(config, gate, corners, hole_kt, "grasp")
     return []

@@ -152,8 +152,7 @@ def power_grasp(config, diameter: float, centre, actuator_force: float, routing:
     touching = {part: part in sequence for part in MOVING}
     stops = {"PIP": sequence[-1] == "PIP stroke end",
              "DIP": sequence[-1] in ("DIP stroke end", "DIP extension end", "DIP held")}
-    shares = ROUTINGS[routing]
-    tensions = {"CD": shares[0] * actuator_force, "DG": shares[1] * actuator_force}
+    tensions = flexor_tensions(actuator_force, routing)
     loops = loop_forces(design.linkage, loads, pose)
 
     contacts = {}
@@ -180,6 +179,22 @@ def _with_force(c: PhalanxContact, force: float) -> PhalanxContact:
     return PhalanxContact(c.part, c.touching, c.gap, c.point, c.normal, float(force))
 
 
+def flexor_tensions(actuator_force: float, routing: str = "through") -> dict[str, float]:
+    """T_CD and T_DG (N) of the actuator's pull through the pulleys (module docstring, ``ROUTINGS``)."""
+    shares = ROUTINGS[routing]
+    return {"CD": shares[0] * actuator_force, "DG": shares[1] * actuator_force}
+
+
+def actuation_moments(pose, tensions, loops) -> dict[str, tuple[float, float]]:
+    """The flexor's and the loop's moment (N mm) on the distal about H ("H": D-G, F-I) and on the
+    intermediate + distal about B ("B": C-D, E-F), the two balances of the statics."""
+    p = pose.points
+    return {"H": (moment_about(p["H"], p["G"], tensions["DG"] * unit_vector(p["G"], p["D"])),
+                  moment_about(p["H"], p["I"], loops["FI"] * unit_vector(p["I"], p["F"]))),
+            "B": (moment_about(p["B"], p["D"], tensions["CD"] * unit_vector(p["D"], p["C"])),
+                  moment_about(p["B"], p["F"], loops["EF"] * unit_vector(p["F"], p["E"])))}
+
+
 def unit_vector(a, b) -> np.ndarray:
     d = np.asarray(b, float) - np.asarray(a, float)
     return d / np.linalg.norm(d)
@@ -194,11 +209,8 @@ def _equilibrium(pose, tensions, loops, contacts, stops):
     """Solve the two moment balances for the contact forces (and stop moments); residuals in N mm."""
     p = pose.points
     B, H = p["B"], p["H"]
-    distal = (moment_about(H, p["G"], tensions["DG"] * unit_vector(p["G"], p["D"]))
-              + moment_about(H, p["I"], loops["FI"] * unit_vector(p["I"], p["F"])))
-    pair = (moment_about(B, p["D"], tensions["CD"] * unit_vector(p["D"], p["C"]))
-            + moment_about(B, p["F"], loops["EF"] * unit_vector(p["F"], p["E"])))
-    known = np.array([distal, pair])
+    moments = actuation_moments(pose, tensions, loops)
+    known = np.array([sum(moments["H"]), sum(moments["B"])])
     columns = {}
     for part in MOVING:
         c = contacts[part]

@@ -29,7 +29,7 @@ import numpy as np
 
 from linkfinger.cad import kinematics
 from linkfinger.pipeline.cases.catalog import MissingStop, stop_angles
-from linkfinger.pipeline.cases.grasp import ROUTINGS, default_grasp_cylinders, moment_about, power_grasp, unit_vector
+from linkfinger.pipeline.cases.grasp import actuation_moments, default_grasp_cylinders, flexor_tensions, power_grasp
 from linkfinger.pipeline.errors import InputError
 from linkfinger.pipeline.finger.loops import loop_forces
 from linkfinger.pipeline.finger.sweep import FORCES, PoseEvaluator
@@ -46,6 +46,7 @@ class GraspGate:
     grasp: object  # the GraspResult
     note: str = ""
     missing_stop: object = None  # the MissingStop when nothing holds the finger against its actuator
+    actuator_force: float = 0.0  # N, the pull the case was checked at
 
 
 def grasp_actuator_force(config, pinch_gate) -> float:
@@ -94,16 +95,16 @@ def closing_on_nothing(config, sections, factors, actuator_force: float, why: st
     try:
         th1, th2 = stop_angles(config, load="the actuator's pull")
     except MissingStop as exc:  # nothing holds the finger against its actuator: it fails (gates.py)
-        return GraspGate([], None, {}, grasp, f"{why}; {exc}", missing_stop=exc)
+        return GraspGate([], None, {}, grasp, f"{why}; {exc}", missing_stop=exc, actuator_force=actuator_force)
     flat = replace(config, loads=replace(config.loads, tip_N=0.0))
     evaluate = PoseEvaluator(flat, sections, factors)
     frame = evaluate.model.frame
-    for name, share in zip(("CD", "DG"), ROUTINGS["through"]):
+    for name, tension in flexor_tensions(actuator_force).items():
         member = frame.members[name]
         # the actuator pulls with its force whatever the parts' deflection: a string of negligible EA
         # keeps its pretension (an elastic string would relax as the stops and bones give)
         weak = replace(member.material, E=member.material.E * CONSTANT_FORCE_EA)
-        frame.members[name] = replace(member, initial_force=share * actuator_force, material=weak)
+        frame.members[name] = replace(member, initial_force=tension, material=weak)
     (pose,) = evaluate.at_angles(np.array([th1]), np.array([th2]))
     at = f"(PIP {pose.pip_deg:.1f}°, DIP {pose.dip_deg:.1f}°)"
     if closes_against_loops(config, th1, th2, actuator_force):
@@ -112,7 +113,7 @@ def closing_on_nothing(config, sections, factors, actuator_force: float, why: st
     else:
         note = (f"{why}; the actuator's {actuator_force:.4g} N cannot close the empty finger against its rubber "
                 f"loops, which pull harder at the full-flexion stops: checked there anyway {at}")
-    return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp, note)
+    return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp, note, actuator_force=actuator_force)
 
 
 def closes_against_loops(config, th1: float, th2: float, actuator_force: float) -> bool:
@@ -121,16 +122,8 @@ def closes_against_loops(config, th1: float, th2: float, actuator_force: float) 
     balances of ``cases.grasp``. A string always flexes its joint; the loops' moment opposes it."""
     linkage = config.design.linkage
     pose = kinematics.pose_at_angles(linkage, th1, th2)
-    p = {name: np.asarray(point, dtype=float) for name, point in pose.points.items()}
-    loops = loop_forces(linkage, config.loads, pose)
-    for about, (string, a, b), (loop, c, d) in (("H", ("DG", "G", "D"), ("FI", "I", "F")),
-                                                ("B", ("CD", "D", "C"), ("EF", "F", "E"))):
-        share = dict(zip(("CD", "DG"), ROUTINGS["through"]))[string]
-        flexing = moment_about(p[about], p[a], share * actuator_force * unit_vector(p[a], p[b]))
-        opening = moment_about(p[about], p[c], loops[loop] * unit_vector(p[c], p[d]))
-        if (flexing + opening) * flexing <= 0.0:
-            return False
-    return True
+    moments = actuation_moments(pose, flexor_tensions(actuator_force), loop_forces(linkage, config.loads, pose))
+    return all((flexing + opening) * flexing > 0.0 for flexing, opening in moments.values())
 
 
 def grasp_gate(config, sections, factors, pinch_gate) -> GraspGate:
@@ -155,4 +148,4 @@ def grasp_gate(config, sections, factors, pinch_gate) -> GraspGate:
             evaluate.add_nodal_load(pin, mz=float(moment))
             evaluate.add_nodal_load(model.frame.members[model.bone_elements[fork][-1]].start, mz=-float(moment))
     (pose,) = evaluate.at_angles(np.array([grasp.pose.theta1]), np.array([grasp.pose.theta2]))
-    return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp)
+    return GraspGate([pose], pose, dict.fromkeys(FORCES, pose), grasp, actuator_force=actuator)

@@ -119,6 +119,9 @@ class PoseEvaluator:
         # loads at every pose besides the tip's, in global axes (the grasp's stop couples): the batch
         # solve takes these arrays, not the template frame's nodal loads
         self.nodal_loads = np.zeros((len(self.model.frame.nodes), 3))
+        # the frame's springs are the loops: which of loop_forces_many's columns each takes
+        springs = [name for name, member in self.model.frame.members.items() if member.kind == "spring"]
+        self.loop_columns = [[f"{a}{b}" for a, b in LOOPS].index(name) for name in springs]
         self.factor = np.ones(len(self.station_sections))
         self.factor_key = [None] * len(self.station_sections)
         for key, kt in (factors or {}).items():
@@ -158,9 +161,8 @@ class PoseEvaluator:
         forces[:, self.k_tip, :2] += tip_force_vectors(th1, th2, self.config.loads)
         gaps = {"contact_gaps": stop_gaps(model.stops, th1, th2)} if model.stops else {}
         points = kinematics.points_many(linkage, th1, th2)
-        springs = [name for name, member in model.frame.members.items() if member.kind == "spring"]
-        loops = loop_forces_many(linkage, self.config.loads, points)  # each pose stretches the loops its own way
-        preloads = loops[:, [[f"{a}{b}" for a, b in LOOPS].index(name) for name in springs]]
+        # each pose stretches the loops its own way
+        preloads = loop_forces_many(linkage, self.config.loads, points)[:, self.loop_columns]
         try:
             return solve_batch(model.frame, model.node_xy(points), forces, spring_preloads=preloads, **gaps)
         except FrameError as exc:
